@@ -164,17 +164,28 @@ TEST(Cli, MitsubaVplIntegratorMapsToInstantRadiosity) {
   EXPECT_NE(r.output.find("bounding_removed_fraction"), std::string::npos) << r.output;
 }
 
-TEST(Cli, EveryManyLightMethodRendersEveryMitsubaScene) {
+TEST(Cli, EveryManyLightMethodRendersEveryScene) {
+  // Every many-light method on every scene of ../shared/scenes we read: the Mitsuba XMLs, the
+  // Cycles reference's box, and every OBJ (as RendersEveryObjSceneTiny picks them).
+  std::vector<std::string> scenes;
+  for (const char* rel : {"scenes/sponza-dabrovic/scene.xml", "scenes/veach-ajar/scene.xml",
+                          "scenes/modern-hall/scene.xml", "references/cornell-box/scene.xml"})
+    scenes.push_back(shared(rel));
+  for (auto& e : fs::recursive_directory_iterator(shared("scenes"))) {
+    if (e.path().extension() != ".obj" || e.path().filename() == "water.obj") continue;
+    if (e.path().parent_path().filename() == "models") continue;
+    scenes.push_back(e.path().string());
+  }
+  ASSERT_GE(scenes.size(), 14u);
   const char* methods[] = {"ir", "lightcuts", "stochastic-lightcuts", "mrcs", "lightslice", "importance-caching", "mdlc"};
-  for (const char* rel : {"scenes/sponza-dabrovic/scene.xml", "scenes/veach-ajar/scene.xml", "scenes/modern-hall/scene.xml",
-                          "references/cornell-box/scene.xml"})
+  for (const std::string& scene : scenes)
     for (const char* m : methods) {
       fs::path d = temp_dir("methods");
-      Result r = run("render " + shared(rel) + " --method " + m + " --vpls 60 --width 16 --height 12 -q -o " +
+      Result r = run("render " + scene + " --method " + m + " --vpls 60 --width 16 --height 12 -q -o " +
                      (d / "o.exr").string());
-      EXPECT_EQ(r.code, 0) << rel << " " << m << "\n" << r.output;
+      EXPECT_EQ(r.code, 0) << scene << " " << m << "\n" << r.output;
       if (r.code == 0) {
-        EXPECT_TRUE(ml::read_image((d / "o.exr").string()).mean().is_finite()) << rel << " " << m;
+        EXPECT_TRUE(ml::read_image((d / "o.exr").string()).mean().is_finite()) << scene << " " << m;
       }
     }
 }
@@ -186,8 +197,11 @@ TEST(Cli, SingularityOptionSelectsTheMethod) {
                    " --width 16 --height 16 -o " + (d / "o.exr").string());
     EXPECT_EQ(r.code, 0) << mode << "\n" << r.output;
   }
-  Result vsl = run("render --method ir --vpls 50 --singularity vsl --width 16 --height 16 -o " + (d / "o.exr").string());
-  EXPECT_EQ(vsl.code, 0) << vsl.output;
+  for (const char* method : {"ir", "lightcuts", "stochastic-lightcuts", "mrcs", "lightslice", "importance-caching"}) {
+    Result vsl = run("render --method " + std::string(method) + " --vpls 50 --clamp none --singularity vsl --width 16 --height 16 -o " +
+                     (d / "o.exr").string());
+    EXPECT_EQ(vsl.code, 0) << method << "\n" << vsl.output;
+  }
   Result bad = run("render --method ir --vpls 50 --singularity sometimes --width 8 --height 8 -o " + (d / "o.exr").string());
   EXPECT_NE(bad.code, 0);
   EXPECT_NE(bad.output.find("sometimes"), std::string::npos) << bad.output;

@@ -213,8 +213,8 @@ TEST(Vsl, IrReadsItsParameters) {
 TEST(Vsl, IrOptionsAreChecked) {
   ParamSet p;
   p.set("singularity", "vsl", "test");
-  p.set("evaluator", "lightcuts", "test");
-  EXPECT_THROW(InstantRadiosity{p}, Error);
+  p.set("evaluator", "lightcuts", "test");  // sphere bounds in the light tree
+  EXPECT_NO_THROW(InstantRadiosity{p});
   ParamSet q;
   q.set("singularity", "vsl", "test");
   q.set("clamp", "5", "test");

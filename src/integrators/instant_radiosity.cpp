@@ -240,6 +240,7 @@ void InstantRadiosity::render_pass(const Scene& scene, const RenderOptions& opt,
   stats.values["light_paths_per_pass"] = double(set.light_paths);
   stats.values["vpl_bytes_per_pass"] = double(set.bytes());
   kernel_->prepare(scene, set);
+  singularity_->attach_radii(*kernel_, set);
   if (evaluator_) {
     evaluator_->prepare(scene, set);
     evaluator_->add_stats(stats);

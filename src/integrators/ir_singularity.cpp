@@ -21,10 +21,6 @@ IRSingularity::IRSingularity(const ParamSet& p, bool bounded, const std::string&
     vsl_.samples = p.get_int("vsl_samples", vsl_.samples);
     if (bounded)
       fail("{}: singularity 'vsl' replaces the G bound; remove 'clamp' / 'clamping'", p.origin("singularity"));
-    if (evaluator == "lightcuts" || evaluator == "stochastic")
-      fail("{}: singularity 'vsl' cannot be used with evaluator '{}': its light-tree bounds assume the point "
-           "kernel (use brute, mrcs, lightslice or importance-caching)",
-           p.origin("singularity"), evaluator);
     VSLKernel check(vsl_);  // reports bad vsl_* values now rather than at render time
     (void)check;
   } else if (m == "compensate") {
@@ -47,6 +43,12 @@ IRSingularity::IRSingularity(const ParamSet& p, bool bounded, const std::string&
 std::unique_ptr<VPLKernel> IRSingularity::make_kernel(float g_bound, float clamp_contribution) const {
   if (mode_ == Mode::Vsl) return std::make_unique<VSLKernel>(vsl_);
   return std::make_unique<PointVPLKernel>(g_bound, clamp_contribution);
+}
+
+void IRSingularity::attach_radii(const VPLKernel& kernel, VPLSet& vpls) const {
+  const auto* vsl = dynamic_cast<const VSLKernel*>(&kernel);
+  if (!vsl || vsl->radii().size() != vpls.size()) return;
+  for (size_t j = 0; j < vpls.size(); ++j) vpls.vpls[j].radius = vsl->radii()[j];
 }
 
 void IRSingularity::prepare(float g_bound, bool direct_as_vpls) {

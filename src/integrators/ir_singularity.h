@@ -3,9 +3,8 @@
 //   clamp (default)  the bounded point kernel G_b = min(G, b) (parameters clamp / clamping)
 //   vsl              virtual spherical lights (§5.4, kernel/vsl.h): vsl_radius (0: density
 //                    rule), vsl_k (10), vsl_factor (1), vsl_samples (4). Incompatible with a G
-//                    bound, and refused with the lightcuts and stochastic evaluators: their
-//                    light-tree bounds assume the point kernel (a VSL can light receivers the
-//                    point bound says it cannot, so the cut error bound would not hold).
+//                    bound. With the lightcuts and stochastic evaluators the radii go into the
+//                    VPL records (attach_radii), where the light tree's sphere bounds read them.
 //   compensate       the bounded point kernel plus path-traced bias compensation (§5.1,
 //                    compensate/path_compensation.h): compensation_depth (4). Needs a finite
 //                    bound and a per-receiver evaluator (brute, lightcuts, stochastic) without
@@ -31,6 +30,9 @@ class IRSingularity {
   Mode mode() const { return mode_; }
   // The kernel for a pass: the point kernel with bound b, or VSLs.
   std::unique_ptr<VPLKernel> make_kernel(float g_bound, float clamp_contribution) const;
+  // After kernel.prepare(vpls): copies a VSL kernel's radii into the VPL records, so that an
+  // evaluator prepared next (the light tree's sphere bounds) sees them. No-op for point kernels.
+  void attach_radii(const VPLKernel& kernel, VPLSet& vpls) const;
   // Called once per render before the first compensate(): b is the IR's bound.
   void prepare(float g_bound, bool direct_as_vpls);
   // Compensation at a receiver (Mode::Compensate only; 0 otherwise), timed for add_stats.

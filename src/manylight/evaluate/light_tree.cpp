@@ -33,6 +33,7 @@ TreeLight classify_vpl(const Scene& scene, const VPL& v, uint32_t index) {
   t.vpl = index;
   t.depth = v.depth;
   t.p = v.p;
+  if (v.type() == VPLType::Surface) t.radius = std::max(0.f, v.radius);
   switch (v.type()) {
     case VPLType::Surface: {
       if (v.index() >= scene.bsdfs.size()) fail("light tree: VPL {} names BSDF {} of {}", index, v.index(), scene.bsdfs.size());
@@ -183,6 +184,7 @@ struct LightTree::Builder {
     t.left_[node] = t.right_[node] = kNone;
     t.kind_[node] = uint8_t(l.kind);
     t.min_depth_[node] = uint8_t(std::min<uint32_t>(l.depth, 255));
+    if (!t.rmax_.empty()) t.rmin_[node] = t.rmax_[node] = l.radius;
   }
 
   // Where to cut [begin, end): returns the size of the left part (0 < m_left < m).
@@ -302,6 +304,10 @@ struct LightTree::Builder {
     t.right_[node] = r;
     t.kind_[node] = t.kind_[l];
     t.min_depth_[node] = std::min(t.min_depth_[l], t.min_depth_[r]);
+    if (!t.rmax_.empty()) {
+      t.rmin_[node] = std::min(t.rmin_[l], t.rmin_[r]);
+      t.rmax_[node] = std::max(t.rmax_[l], t.rmax_[r]);
+    }
   }
 };
 
@@ -317,6 +323,8 @@ void LightTree::resize(size_t n) {
   right_.assign(n, kNone);
   kind_.assign(n, 0);
   min_depth_.assign(n, 0);
+  rmin_.clear();
+  rmax_.clear();
 }
 
 void LightTree::build(const Scene& scene, const VPLSet& vpls, uint64_t seed) {
@@ -351,6 +359,10 @@ void LightTree::build(std::vector<TreeLight> lights, uint64_t seed) {
   std::stable_sort(lights.begin(), lights.end(),
                    [](const TreeLight& a, const TreeLight& b) { return uint8_t(a.kind) < uint8_t(b.kind); });
   resize(n ? 2 * n - 1 : 0);
+  if (std::any_of(lights.begin(), lights.end(), [](const TreeLight& l) { return l.radius > 0.f; })) {
+    rmin_.assign(n ? 2 * n - 1 : 0, 0.f);
+    rmax_.assign(n ? 2 * n - 1 : 0, 0.f);
+  }
   size_t begin = 0;
   uint32_t node = 0;
   Builder builder{*this, lights, seed, c_};
@@ -371,10 +383,14 @@ void LightTree::build(std::vector<TreeLight> lights, uint64_t seed) {
   for (auto* v : {&rep_, &left_, &right_}) v->resize(used);
   kind_.resize(used);
   min_depth_.resize(used);
+  if (!rmax_.empty()) {
+    rmin_.resize(used);
+    rmax_.resize(used);
+  }
   stats_.lights = n;
   stats_.nodes = used;
   stats_.bytes = used * (3 * sizeof(Vec3) + 2 * sizeof(float) + sizeof(RGB) + 3 * sizeof(uint32_t) + 2) +
-                 light_weight_.size() * sizeof(float);
+                 light_weight_.size() * sizeof(float) + (rmin_.size() + rmax_.size()) * sizeof(float);
   stats_.build_seconds = timer.seconds();
 }
 

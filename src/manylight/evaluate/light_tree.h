@@ -60,6 +60,7 @@ struct TreeLight {
   RGB intensity;    // see the file comment
   uint32_t vpl = 0; // index in the VPLSet
   uint32_t depth = 0;
+  float radius = 0;  // virtual spherical light radius (Surface VPLs, §5.4); 0: a point
   LightTreeKind kind = LightTreeKind::Omni;
 };
 
@@ -110,6 +111,10 @@ class LightTree {
   // Smallest light-path depth below the node, saturated at 255 (lets a receiver cull whole
   // subtrees beyond its max_vpl_depth).
   uint32_t min_depth(uint32_t i) const { return min_depth_[i]; }
+  // Smallest and largest virtual-spherical-light radius below the node (VPL::radius; 0 for
+  // point lights): the sphere bounds of lightcut_bounds.h. Stored only when some light has one.
+  float radius_min(uint32_t i) const { return rmin_.empty() ? 0.f : rmin_[i]; }
+  float radius_max(uint32_t i) const { return rmax_.empty() ? 0.f : rmax_[i]; }
   // Scalar weight of VPL j's own light (what its representative share is measured against).
   float light_weight(uint32_t vpl) const { return light_weight_[vpl]; }
 
@@ -131,6 +136,7 @@ class LightTree {
   std::vector<RGB> intensity_;
   std::vector<uint32_t> rep_, left_, right_;
   std::vector<uint8_t> kind_, min_depth_;
+  std::vector<float> rmin_, rmax_;  // empty unless some light is a sphere
   std::vector<float> light_weight_;  // per VPL index
   LightTreeStats stats_;
 };

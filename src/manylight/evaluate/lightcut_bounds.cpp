@@ -44,6 +44,16 @@ float max_cos_to_box(const Vec3& axis, const Vec3& lo, const Vec3& hi) {
   return zhi / len;
 }
 
+float sphere_solid_angle_bound(float d2, float r_min, float r_max) {
+  // For one sphere at distance d > r: Ω / (π r²) = 2 (1 - cos θmax) / r² = 2 / (d² + d sqrt(d² - r²)),
+  // which falls with d and rises with r; inside it (d <= r) Ω = 2π gives 2 / r² <= 2 / d².
+  // Both are at most 2 / r_min² and 2 / (d_min² + d_min sqrt(max(0, d_min² - r_max²))).
+  float d = std::sqrt(d2);
+  float g = 2.f / (d2 + d * std::sqrt(std::max(0.f, d2 - r_max * r_max)));
+  if (r_min > 0.f) g = std::min(g, 2.f / (r_min * r_min));
+  return g;
+}
+
 float distance2_to_box(const Vec3& x, const Vec3& lo, const Vec3& hi) {
   float d2 = 0.f;
   for (int k = 0; k < 3; ++k) {
@@ -82,9 +92,14 @@ MaterialBound material_bound(const ReceiverBounds& rb, const LightTree& tree, ui
     mb.f_cos = rb.m;  // transmits: any direction may carry light
     return mb;
   }
-  float cmax = tree.kind(node) == LightTreeKind::Directional
-                   ? max_cos_to_box(rb.n_side, tree.lo(node), tree.hi(node))
-                   : max_cos_to_box(rb.n_side, tree.lo(node) - rb.x, tree.hi(node) - rb.x);
+  float cmax;
+  if (tree.kind(node) == LightTreeKind::Directional) {
+    cmax = max_cos_to_box(rb.n_side, tree.lo(node), tree.hi(node));
+  } else {
+    // Spheres: the directions toward any point within radius_max of a centre.
+    const Vec3 r(tree.radius_max(node));
+    cmax = max_cos_to_box(rb.n_side, tree.lo(node) - r - rb.x, tree.hi(node) + r - rb.x);
+  }
   cmax = widen_cos(cmax);
   if (rb.lambertian) {
     // f is one value m on wo's side and zero on the other: f |cos| <= m max(0, max cos).
@@ -101,13 +116,15 @@ float geometric_bound(const LightTree& tree, uint32_t node, const Vec3& x, float
   if (k == LightTreeKind::Directional) return 1.f;
   const Vec3 &lo = tree.lo(node), &hi = tree.hi(node);
   float d2 = std::max(distance2_to_box(x, lo, hi) * kDist2Slack, min_d2);
-  if (k == LightTreeKind::Omni) return 1.f / d2;
-  // Oriented: the smallest angle between the cone axis and a direction from the box to x,
-  // less the cone's half-angle (Walter et al. §4.3), as a cosine.
+  const float rmax = tree.radius_max(node);
+  const float inv_d2 = rmax > 0.f ? sphere_solid_angle_bound(d2, tree.radius_min(node), rmax) : 1.f / d2;
+  if (k == LightTreeKind::Omni) return inv_d2;
+  // Oriented: the smallest angle between the cone axis and a direction from the box (grown by
+  // the largest sphere radius) to x, less the cone's half-angle (Walter et al. §4.3), as a cosine.
   float cos_bound = 1.f;
   const float cos_half = tree.cos_half(node);
   if (cos_half > -1.f) {
-    float c = std::clamp(max_cos_to_box(tree.axis(node), x - hi, x - lo), -1.f, 1.f);
+    float c = std::clamp(max_cos_to_box(tree.axis(node), x - hi - Vec3(rmax), x - lo + Vec3(rmax)), -1.f, 1.f);
     if (c < cos_half) {
       float s = std::sqrt(std::max(0.f, 1.f - c * c)), sh = std::sqrt(std::max(0.f, 1.f - cos_half * cos_half));
       cos_bound = c * cos_half + s * sh;  // cos(θ_min - θ_cone), θ_min > θ_cone
@@ -115,7 +132,7 @@ float geometric_bound(const LightTree& tree, uint32_t node, const Vec3& x, float
     cos_bound = std::max(0.f, widen_cos(cos_bound));
   }
   if (cos_bound == 0.f) return 0.f;
-  return cos_bound / d2;
+  return cos_bound * inv_d2;
 }
 
 namespace {

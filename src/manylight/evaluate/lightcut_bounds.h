@@ -15,6 +15,13 @@
 //               normal cone (Walter's cone test, conservative) over the squared distance to
 //               the box (exact); 1 / d_min^2 for omni nodes (exact for the box); 1 for
 //               directional nodes (exact).
+//   spheres   nodes holding virtual spherical lights (VPL::radius > 0, kernel/vsl.h; §5.4):
+//             the kernel integrates f_x cos_x f_y cos_y over the cone a sphere subtends, times
+//             Φ / (π r²). Both cosine bounds above use the node's box grown by its largest
+//             radius (every cone direction points at a point of some sphere), and 1/d² becomes
+//             sphere_solid_angle_bound (exact for one sphere at the box's distance,
+//             conservative for a node). Point lights in the same node are covered too (its
+//             bound is at least 1/d²).
 //   clamp     for oriented nodes seen from Lambertian receivers, also <= (ρ/π) b I_C, so that
 //             with a kernel that bounds G the bound is finite even inside the box, and
 //             Lightcuts converges to bounded brute force (exact: G_b <= b).
@@ -32,6 +39,10 @@ namespace ml {
 // Largest dot(axis, v) / |v| over the nonzero v in the box [lo, hi] (conservative: the box is
 // rotated into axis's frame and re-boxed); 1 when the box holds the origin.
 float max_cos_to_box(const Vec3& axis, const Vec3& lo, const Vec3& hi);
+// An upper bound of Ω / (π r²) — a sphere's solid angle seen from a receiver over the area of
+// its disk — for spheres of radius in [r_min, r_max] whose centres are at least sqrt(d2) away
+// (r_min = 0: no cap from the radius). r_max = 0 gives 1 / d2, the point kernel's factor.
+float sphere_solid_angle_bound(float d2, float r_min, float r_max);
 // Squared distance from x to the box (0 inside).
 float distance2_to_box(const Vec3& x, const Vec3& lo, const Vec3& hi);
 
