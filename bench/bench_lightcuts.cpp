@@ -1,6 +1,6 @@
 // Lightcuts benchmarks (issue: Lightcuts, §6.2): shading time of Lightcuts (2%, max_cut
 // 1000), Stochastic Lightcuts (cut_size 32) and brute force over the same VPL sets — direct
-// light as VPLs plus indirect, 10^3, 10^4 and 10^5 of them — at the receivers of a 32x18
+// light as VPLs plus indirect, 10^3 to 10^6 of them — at the receivers of a 32x18
 // image of the Sponza atrium, with the average cut size and shadow rays per receiver; and the
 // light-tree build time and memory. Serial over receivers, so the numbers compare per-core cost.
 // MANYLIGHT_BENCH_LC_SCENE overrides the scene.
@@ -103,6 +103,7 @@ void BM_LightcutsShade(benchmark::State& state) {
   lc.prepare(lc_scene(), set);
   shade_all(state, lc, set);
   state.counters["tree_build_ms"] = lc.tree().stats().build_seconds * 1e3;
+  state.counters["directional_lights"] = double(lc.tree().stats().lights_per_kind[size_t(LightTreeKind::Directional)]);
 }
 
 void BM_StochasticLightcutsShade(benchmark::State& state) {
@@ -128,7 +129,7 @@ void BM_LightTreeBuild(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_BruteForceShade)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_LightcutsShade)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_StochasticLightcutsShade)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_LightTreeBuild)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_BruteForceShade)->Arg(1000)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_LightcutsShade)->Arg(1000)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_StochasticLightcutsShade)->Arg(1000)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_LightTreeBuild)->Arg(1000)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();

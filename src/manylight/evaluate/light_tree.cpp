@@ -170,20 +170,21 @@ struct LightTree::Builder {
   }
 
   void leaf(uint32_t node, const TreeLight& l) {
-    t.lo_[node] = t.hi_[node] = l.p;
+    t.nodes_[node].lo = t.nodes_[node].hi = l.p;
+    t.nodes_[node].leaf = 1;
     if (l.kind == LightTreeKind::Oriented) {
-      t.axis_[node] = l.n;
-      t.cos_half_[node] = 1.f;
+      t.nodes_[node].axis = l.n;
+      t.nodes_[node].cos_half = 1.f;
     } else {
-      t.axis_[node] = Vec3(0, 0, 1);
-      t.cos_half_[node] = -1.f;
+      t.nodes_[node].axis = Vec3(0, 0, 1);
+      t.nodes_[node].cos_half = -1.f;
     }
     t.intensity_[node] = l.intensity;
-    t.weight_[node] = l.intensity.luminance();
-    t.rep_[node] = l.vpl;
-    t.left_[node] = t.right_[node] = kNone;
-    t.kind_[node] = uint8_t(l.kind);
-    t.min_depth_[node] = uint8_t(std::min<uint32_t>(l.depth, 255));
+    t.nodes_[node].weight = t.nodes_[node].rep_weight = l.intensity.luminance();
+    t.nodes_[node].rep = l.vpl;
+    t.nodes_[node].right = kNone;
+    t.nodes_[node].kind = uint8_t(l.kind);
+    t.nodes_[node].min_depth = uint8_t(std::min<uint32_t>(l.depth, 255));
     if (!t.rmax_.empty()) t.rmin_[node] = t.rmax_[node] = l.radius;
   }
 
@@ -285,25 +286,26 @@ struct LightTree::Builder {
       build(begin + ml, end, r, depth + 1);
     }
     AABB b;
-    b.lo = vmin(t.lo_[l], t.lo_[r]);
-    b.hi = vmax(t.hi_[l], t.hi_[r]);
-    t.lo_[node] = b.lo;
-    t.hi_[node] = b.hi;
-    Cone cn = cone_union(Cone{t.axis_[l], t.cos_half_[l]}, Cone{t.axis_[r], t.cos_half_[r]});
-    t.axis_[node] = cn.axis;
-    t.cos_half_[node] = cn.cos_half;
+    b.lo = vmin(t.nodes_[l].lo, t.nodes_[r].lo);
+    b.hi = vmax(t.nodes_[l].hi, t.nodes_[r].hi);
+    t.nodes_[node].lo = b.lo;
+    t.nodes_[node].hi = b.hi;
+    Cone cn = cone_union(Cone{t.nodes_[l].axis, t.nodes_[l].cos_half}, Cone{t.nodes_[r].axis, t.nodes_[r].cos_half});
+    t.nodes_[node].axis = cn.axis;
+    t.nodes_[node].cos_half = cn.cos_half;
     t.intensity_[node] = t.intensity_[l] + t.intensity_[r];
     // The weight is the sum of the children's, so the product of the choice probabilities
     // below telescopes to exactly w_rep / w_node.
-    const float wl = t.weight_[l], wr = t.weight_[r];
-    t.weight_[node] = wl + wr;
+    const float wl = t.nodes_[l].weight, wr = t.nodes_[r].weight;
+    t.nodes_[node].weight = wl + wr;
     float u = float(uint32_t(hash_combine(seed, node) >> 40)) * 0x1p-24f;
     bool take_left = wl + wr > 0.f ? u * (wl + wr) < wl : true;
-    t.rep_[node] = take_left ? t.rep_[l] : t.rep_[r];
-    t.left_[node] = l;
-    t.right_[node] = r;
-    t.kind_[node] = t.kind_[l];
-    t.min_depth_[node] = std::min(t.min_depth_[l], t.min_depth_[r]);
+    t.nodes_[node].rep = take_left ? t.nodes_[l].rep : t.nodes_[r].rep;
+    t.nodes_[node].rep_weight = take_left ? t.nodes_[l].rep_weight : t.nodes_[r].rep_weight;
+    t.nodes_[node].leaf = 0;
+    t.nodes_[node].right = r;
+    t.nodes_[node].kind = t.nodes_[l].kind;
+    t.nodes_[node].min_depth = std::min(t.nodes_[l].min_depth, t.nodes_[r].min_depth);
     if (!t.rmax_.empty()) {
       t.rmin_[node] = std::min(t.rmin_[l], t.rmin_[r]);
       t.rmax_[node] = std::max(t.rmax_[l], t.rmax_[r]);
@@ -312,17 +314,8 @@ struct LightTree::Builder {
 };
 
 void LightTree::resize(size_t n) {
-  lo_.assign(n, Vec3());
-  hi_.assign(n, Vec3());
-  axis_.assign(n, Vec3());
-  cos_half_.assign(n, 0.f);
-  weight_.assign(n, 0.f);
+  nodes_.assign(n, Node{});
   intensity_.assign(n, RGB());
-  rep_.assign(n, 0);
-  left_.assign(n, kNone);
-  right_.assign(n, kNone);
-  kind_.assign(n, 0);
-  min_depth_.assign(n, 0);
   rmin_.clear();
   rmax_.clear();
 }
@@ -377,31 +370,28 @@ void LightTree::build(std::vector<TreeLight> lights, uint64_t seed) {
   }
   // Three trees of m_k lights take sum(2 m_k - 1) nodes; shrink to what was used.
   const size_t used = node;
-  for (auto* v : {&lo_, &hi_, &axis_}) v->resize(used);
-  for (auto* v : {&cos_half_, &weight_}) v->resize(used);
+  nodes_.resize(used);
   intensity_.resize(used);
-  for (auto* v : {&rep_, &left_, &right_}) v->resize(used);
-  kind_.resize(used);
-  min_depth_.resize(used);
   if (!rmax_.empty()) {
     rmin_.resize(used);
     rmax_.resize(used);
   }
   stats_.lights = n;
   stats_.nodes = used;
-  stats_.bytes = used * (3 * sizeof(Vec3) + 2 * sizeof(float) + sizeof(RGB) + 3 * sizeof(uint32_t) + 2) +
+  stats_.bytes = used * (sizeof(Node) + sizeof(RGB)) +
                  light_weight_.size() * sizeof(float) + (rmin_.size() + rmax_.size()) * sizeof(float);
   stats_.build_seconds = timer.seconds();
 }
 
 float LightTree::metric(uint32_t i) const {
-  float d2 = length_squared(hi_[i] - lo_[i]);
+  const Node& nd = nodes_[i];
+  float d2 = length_squared(nd.hi - nd.lo);
   float s = d2;
   if (kind(i) == LightTreeKind::Oriented) {
-    float a = 1.f - cos_half_[i];
+    float a = 1.f - nd.cos_half;
     s += c_ * c_ * a * a;
   }
-  return weight_[i] * s;
+  return nd.weight * s;
 }
 
 }  // namespace ml

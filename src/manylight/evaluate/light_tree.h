@@ -33,7 +33,7 @@
 // right child's, picked with probability proportional to their weights from a hash of (seed,
 // node), so P(rep = j) = w_j / w_node (by induction) and the build is deterministic.
 //
-// Layout: flat arrays (structure of arrays), node i's left child is i + 1 and its right child
+// Layout: one 64-byte record per node (Node), node i's left child is i + 1 and its right child
 // i + 2 m_left for a left subtree of m_left lights, so a subtree of m lights takes exactly
 // 2m - 1 consecutive nodes and parallel subtrees never share an index.
 #pragma once
@@ -87,30 +87,32 @@ class LightTree {
 
   // Root of the tree of kind k, or kNone when no light has that kind.
   uint32_t root(LightTreeKind k) const { return roots_[size_t(k)]; }
-  size_t node_count() const { return rep_.size(); }
+  size_t node_count() const { return nodes_.size(); }
   size_t light_count() const { return light_count_; }
 
-  bool is_leaf(uint32_t i) const { return left_[i] == kNone; }
+  bool is_leaf(uint32_t i) const { return nodes_[i].leaf != 0; }
   // One past the last node of i's subtree: the subtree is the index range [i, subtree_end(i)).
   uint32_t subtree_end(uint32_t i) const {
-    while (left_[i] != kNone) i = right_[i];
+    while (!nodes_[i].leaf) i = nodes_[i].right;
     return i + 1;
   }
-  uint32_t left(uint32_t i) const { return left_[i]; }
-  uint32_t right(uint32_t i) const { return right_[i]; }
+  uint32_t left(uint32_t i) const { return nodes_[i].leaf ? kNone : i + 1; }
+  uint32_t right(uint32_t i) const { return nodes_[i].right; }
   // VPL index of the representative (for a leaf: its one light).
-  uint32_t rep(uint32_t i) const { return rep_[i]; }
-  LightTreeKind kind(uint32_t i) const { return LightTreeKind(kind_[i]); }
-  const Vec3& lo(uint32_t i) const { return lo_[i]; }
-  const Vec3& hi(uint32_t i) const { return hi_[i]; }
+  uint32_t rep(uint32_t i) const { return nodes_[i].rep; }
+  // light_weight(rep(i)), kept in the node: no second memory access on the hot path.
+  float rep_weight(uint32_t i) const { return nodes_[i].rep_weight; }
+  LightTreeKind kind(uint32_t i) const { return LightTreeKind(nodes_[i].kind); }
+  const Vec3& lo(uint32_t i) const { return nodes_[i].lo; }
+  const Vec3& hi(uint32_t i) const { return nodes_[i].hi; }
   // Normal cone (Oriented nodes): every light's normal is within acos(cos_half) of axis.
-  const Vec3& axis(uint32_t i) const { return axis_[i]; }
-  float cos_half(uint32_t i) const { return cos_half_[i]; }
+  const Vec3& axis(uint32_t i) const { return nodes_[i].axis; }
+  float cos_half(uint32_t i) const { return nodes_[i].cos_half; }
   const RGB& intensity(uint32_t i) const { return intensity_[i]; }
-  float weight(uint32_t i) const { return weight_[i]; }
+  float weight(uint32_t i) const { return nodes_[i].weight; }
   // Smallest light-path depth below the node, saturated at 255 (lets a receiver cull whole
   // subtrees beyond its max_vpl_depth).
-  uint32_t min_depth(uint32_t i) const { return min_depth_[i]; }
+  uint32_t min_depth(uint32_t i) const { return nodes_[i].min_depth; }
   // Smallest and largest virtual-spherical-light radius below the node (VPL::radius; 0 for
   // point lights): the sphere bounds of lightcut_bounds.h. Stored only when some light has one.
   float radius_min(uint32_t i) const { return rmin_.empty() ? 0.f : rmin_[i]; }
@@ -131,11 +133,22 @@ class LightTree {
   std::array<uint32_t, kLightTreeKinds> roots_{kNone, kNone, kNone};
   size_t light_count_ = 0;
   float c_ = 0;
-  std::vector<Vec3> lo_, hi_, axis_;
-  std::vector<float> cos_half_, weight_;
-  std::vector<RGB> intensity_;
-  std::vector<uint32_t> rep_, left_, right_;
-  std::vector<uint8_t> kind_, min_depth_;
+  // What a cut visits, in one cache line per node (Lightcuts touches nodes in no useful
+  // order: one line per node instead of one per field). A node's left child is i + 1.
+  struct alignas(64) Node {
+    Vec3 lo;
+    float weight = 0;
+    Vec3 hi;
+    float cos_half = 0;
+    Vec3 axis;
+    uint32_t rep = 0;
+    uint32_t right = kNone;
+    float rep_weight = 0;
+    uint8_t kind = 0, min_depth = 0, leaf = 1;
+  };
+  static_assert(sizeof(Node) == 64);
+  std::vector<Node> nodes_;
+  std::vector<RGB> intensity_;  // cold: the build and tests read it
   std::vector<float> rmin_, rmax_;  // empty unless some light is a sphere
   std::vector<float> light_weight_;  // per VPL index
   LightTreeStats stats_;

@@ -24,7 +24,10 @@ float widen_cos(float c) {
 }  // namespace
 
 float max_cos_to_box(const Vec3& axis, const Vec3& lo, const Vec3& hi) {
-  const Frame f = Frame::from_normal(axis);
+  return max_cos_to_box(Frame::from_normal(axis), lo, hi);
+}
+
+float max_cos_to_box(const Frame& f, const Vec3& lo, const Vec3& hi) {
   const Vec3 c = (lo + hi) * 0.5f, e = (hi - lo) * 0.5f;
   // The rotated box lies inside the box of centre R c and half-extent |R| e.
   auto half = [&](const Vec3& row) { return std::abs(row.x) * e.x + std::abs(row.y) * e.y + std::abs(row.z) * e.z; };
@@ -67,6 +70,7 @@ ReceiverBounds make_receiver_bounds(const Receiver& r, float g_bound) {
   ReceiverBounds rb;
   rb.x = r.si.p;
   rb.n_side = r.wo.z >= 0.f ? r.si.ns() : -r.si.ns();
+  rb.n_frame = Frame::from_normal(rb.n_side);
   const BSDF& bsdf = *r.si.bsdf;
   rb.lambertian = bsdf.is_lambertian();
   // Lambertian: f itself, the same for every wi on wo's side (what max_f_cos is for it).
@@ -94,11 +98,11 @@ MaterialBound material_bound(const ReceiverBounds& rb, const LightTree& tree, ui
   }
   float cmax;
   if (tree.kind(node) == LightTreeKind::Directional) {
-    cmax = max_cos_to_box(rb.n_side, tree.lo(node), tree.hi(node));
+    cmax = max_cos_to_box(rb.n_frame, tree.lo(node), tree.hi(node));
   } else {
     // Spheres: the directions toward any point within radius_max of a centre.
     const Vec3 r(tree.radius_max(node));
-    cmax = max_cos_to_box(rb.n_side, tree.lo(node) - r - rb.x, tree.hi(node) + r - rb.x);
+    cmax = max_cos_to_box(rb.n_frame, tree.lo(node) - r - rb.x, tree.hi(node) + r - rb.x);
   }
   cmax = widen_cos(cmax);
   if (rb.lambertian) {

@@ -39,6 +39,8 @@ namespace ml {
 // Largest dot(axis, v) / |v| over the nonzero v in the box [lo, hi] (conservative: the box is
 // rotated into axis's frame and re-boxed); 1 when the box holds the origin.
 float max_cos_to_box(const Vec3& axis, const Vec3& lo, const Vec3& hi);
+// The same with the frame of axis already built (axis = frame.n).
+float max_cos_to_box(const Frame& frame, const Vec3& lo, const Vec3& hi);
 // An upper bound of Ω / (π r²) — a sphere's solid angle seen from a receiver over the area of
 // its disk — for spheres of radius in [r_min, r_max] whose centres are at least sqrt(d2) away
 // (r_min = 0: no cap from the radius). r_max = 0 gives 1 / d2, the point kernel's factor.
@@ -50,6 +52,7 @@ float distance2_to_box(const Vec3& x, const Vec3& lo, const Vec3& hi);
 struct ReceiverBounds {
   Vec3 x;               // position
   Vec3 n_side;          // shading normal on the side wo is on
+  Frame n_frame;        // its frame (max_cos_to_box)
   float m = 0;          // max_f_cos(wo)
   bool lambertian = false;
   bool reflect_only = true;

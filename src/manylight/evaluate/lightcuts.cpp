@@ -45,7 +45,14 @@ struct CutEntry {
   RGB rep_value;        // the representative's visible value (children sharing it reuse it)
   float rep_unbounded;  // luminance of its unbounded value, for the bounding statistics
   int8_t rep_visibility;
-  bool operator<(const CutEntry& o) const { return bound < o.bound; }
+};
+
+// What the priority queue moves: 8 bytes per entry instead of the whole CutEntry (sifting
+// 40-byte entries was a third of the shading time at 10^5 lights).
+struct HeapKey {
+  float bound;
+  uint32_t slot;  // index into the entries array
+  bool operator<(const HeapKey& o) const { return bound < o.bound; }
 };
 
 }  // namespace
@@ -57,8 +64,10 @@ RGB LightcutsEvaluator::shade(const Scene& scene, const Receiver& r, const VPLSe
 
 RGB LightcutsEvaluator::shade_cut(const Scene& scene, const Receiver& r, const VPLSet& vpls, const VPLKernel& kernel,
                                   ShadeCounts& counts, CutResult* result, const VisibilityHint* hint) const {
-  thread_local std::vector<CutEntry> heap;
+  thread_local std::vector<CutEntry> entries;
+  thread_local std::vector<HeapKey> heap;
   thread_local std::vector<CutRecord> leaves;
+  entries.clear();
   heap.clear();
   leaves.clear();
   const ReceiverBounds rb = make_receiver_bounds(r, kernel_g_bound(kernel));
@@ -113,11 +122,12 @@ RGB LightcutsEvaluator::shade_cut(const Scene& scene, const Receiver& r, const V
       if (result) leaves.push_back(CutRecord{node, vis});
       return;
     }
-    const float w_rep = tree_.light_weight(rep);
+    const float w_rep = tree_.rep_weight(node);
     const float scale = w_rep > 0.f ? tree_.weight(node) / w_rep : 0.f;
     CutEntry e{bound, node, value * scale, value, unb, vis};
     add(e.estimate, value.luminance() * scale, unb * scale, 1.0);
-    heap.push_back(e);
+    heap.push_back(HeapKey{bound, uint32_t(entries.size())});
+    entries.push_back(e);
     std::push_heap(heap.begin(), heap.end());
   };
 
@@ -128,9 +138,9 @@ RGB LightcutsEvaluator::shade_cut(const Scene& scene, const Receiver& r, const V
     const double total = 0.212671 * sum[0] + 0.715160 * sum[1] + 0.072169 * sum[2];
     if (double(heap.front().bound) <= threshold * total) break;
     std::pop_heap(heap.begin(), heap.end());
-    const CutEntry e = heap.back();
+    const CutEntry e = entries[heap.back().slot];
     heap.pop_back();
-    const float w_rep = tree_.light_weight(tree_.rep(e.node));
+    const float w_rep = tree_.rep_weight(e.node);
     const float scale = w_rep > 0.f ? tree_.weight(e.node) / w_rep : 0.f;
     add(e.estimate, e.rep_value.luminance() * scale, e.rep_unbounded * scale, -1.0);
     --cut;
@@ -143,7 +153,8 @@ RGB LightcutsEvaluator::shade_cut(const Scene& scene, const Receiver& r, const V
   if (result) {
     result->error_bound = 0;
     result->cut.assign(leaves.begin(), leaves.end());
-    for (const CutEntry& e : heap) {
+    for (const HeapKey& k : heap) {
+      const CutEntry& e = entries[k.slot];
       result->error_bound += double(e.bound);
       result->cut.push_back(CutRecord{e.node, e.rep_visibility});
     }
