@@ -14,6 +14,13 @@ and prints one row per configuration with the median time and the median relMSE:
 
     | config | command | time (s) | relMSE |
 
+With --also-against LABEL=IMAGE (repeatable) each image is compared with IMAGE too, in a
+column "relMSE vs LABEL" (e.g. brute force over the same VPLs besides the path tracer).
+
+With --regions REGIONS.exr (`manylight regions`), compare also measures the corner and glossy
+pixels (`compare --regions`) and the table gains the columns "relMSE corners" and
+"relMSE glossy" (medians too).
+
 Configurations come from repeated --config "label:::args" and/or a JSON file (--configs):
     [{"label": "pt 64spp", "args": "--method path --spp 64"},
      {"label": "ir 1k", "args": ["--method", "ir", "--vpls", "1000"]}]
@@ -39,6 +46,8 @@ from pathlib import Path
 REPO_ROOT = Path(__file__).resolve().parent.parent
 # The key=value line `manylight compare` prints (src/app/compare_command.cpp).
 RELMSE_RE = re.compile(r"\brelmse=(\S+)")
+REGION_RES = {"corner": re.compile(r"\brelmse_corner=(\S+)"), "glossy": re.compile(r"\brelmse_glossy=(\S+)")}
+REGION_PIXELS_RES = {"corner": re.compile(r"\bcorner_pixels=(\S+)"), "glossy": re.compile(r"\bglossy_pixels=(\S+)")}
 
 
 class BenchError(Exception):
@@ -61,6 +70,10 @@ def parse_args(argv):
     p.add_argument("--timeout", type=float, default=None, help="seconds allowed for each render (default: none)")
     p.add_argument("--keep", metavar="DIR", help="keep the rendered images and stats JSON in DIR")
     p.add_argument("--output", metavar="FILE.md", help="also write the table to this file")
+    p.add_argument("--also-against", action="append", default=[], metavar="LABEL=IMAGE",
+                   help="also compare with IMAGE, in a column 'relMSE vs LABEL' (repeatable)")
+    p.add_argument("--regions", metavar="REGIONS.exr",
+                   help="masks from `manylight regions`: add corner and glossy relMSE columns")
     args = p.parse_args(argv)
     if args.repeat < 1:
         p.error("--repeat must be at least 1")
@@ -70,6 +83,14 @@ def parse_args(argv):
         p.error(str(e))
     if not args.configs_list:
         p.error("no configurations: give --config LABEL:::ARGS or --configs FILE.json")
+    args.extra_refs = []
+    for text in args.also_against:
+        label, sep, path = text.partition("=")
+        if not sep or not label.strip() or not path:
+            p.error(f"--also-against {text!r}: expected LABEL=IMAGE")
+        if not Path(path).is_file():
+            p.error(f"--also-against {text!r}: no such file {path}")
+        args.extra_refs.append((label.strip(), path))
     args.bin = resolve_bin(args.bin)
     if args.bin is None:
         p.error("manylight binary not found (use --bin)")
@@ -159,8 +180,20 @@ def stats_seconds(path, wall):
     return wall, False
 
 
+def parse_float(regex, text, what):
+    m = regex.search(text)
+    if not m:
+        raise BenchError(f"no {what} in the output of manylight compare: {text.strip()!r}")
+    try:
+        return float(m.group(1))
+    except ValueError:
+        raise BenchError(f"bad {what} value {m.group(1)!r}")
+
+
 def bench_config(args, index, label, extra, workdir):
     times, errors, fallback = [], [], False
+    region_errors = {k: [] for k in REGION_RES}
+    extra_errors = {}
     for r in range(args.repeat):
         base = Path(workdir) / f"{slug(index, label)}-{r}"
         image, stats = str(base) + ".exr", str(base) + ".json"
@@ -171,15 +204,23 @@ def bench_config(args, index, label, extra, workdir):
         seconds, from_json = stats_seconds(stats, wall)
         fallback |= not from_json
         times.append(seconds)
-        proc, _ = run([args.bin, "compare", image, args.reference])
-        m = RELMSE_RE.search(proc.stdout)
-        if not m:
-            raise BenchError(f"no relmse= in the output of manylight compare: {proc.stdout.strip()!r}")
-        try:
-            errors.append(float(m.group(1)))
-        except ValueError:
-            raise BenchError(f"bad relmse value {m.group(1)!r}")
-    return statistics.median(times), statistics.median(errors), fallback
+        compare = [args.bin, "compare", image, args.reference]
+        if args.regions:
+            compare += ["--regions", args.regions]
+        proc, _ = run(compare)
+        errors.append(parse_float(RELMSE_RE, proc.stdout, "relmse="))
+        if args.regions:
+            for k, regex in REGION_RES.items():
+                # A region with no pixel has no error to report (NaN prints as "n/a").
+                pixels = parse_float(REGION_PIXELS_RES[k], proc.stdout, f"{k}_pixels=")
+                value = parse_float(regex, proc.stdout, f"relmse_{k}=")
+                region_errors[k].append(value if pixels > 0 else float("nan"))
+        for label, path in args.extra_refs:
+            proc, _ = run([args.bin, "compare", image, path])
+            extra_errors.setdefault(label, []).append(parse_float(RELMSE_RE, proc.stdout, "relmse="))
+    regions = {k: statistics.median(v) for k, v in region_errors.items() if v}
+    extra = [statistics.median(extra_errors[label]) for label, _ in args.extra_refs]
+    return statistics.median(times), statistics.median(errors), fallback, regions, extra
 
 
 def md_cell(text):
@@ -197,18 +238,27 @@ def main(argv):
             command = "`" + md_cell(shlex.join(["manylight", "render", args.scene] + extra)) + "`"
             print(f"[{i + 1}/{len(args.configs_list)}] {label} ...", file=sys.stderr, flush=True)
             try:
-                seconds, relmse, fallback = bench_config(args, i, label, extra, workdir)
+                seconds, relmse, fallback, regions, extra_rel = bench_config(args, i, label, extra, workdir)
                 if fallback:
                     print(f"  {label}: no total_seconds in the stats JSON; wall clock used", file=sys.stderr)
-                rows.append((label, command, f"{seconds:.3f}" + ("*" if fallback else ""), f"{relmse:.3e}"))
+                row = [label, command, f"{seconds:.3f}" + ("*" if fallback else ""), f"{relmse:.3e}"]
+                row += ["n/a" if regions[k] != regions[k] else f"{regions[k]:.3e}" for k in REGION_RES if k in regions]
+                row += [f"{v:.3e}" for v in extra_rel]
+                rows.append(row)
             except BenchError as e:
                 failed = True
                 print(f"  {label}: failed: {e}", file=sys.stderr)
-                rows.append((label, command, "failed", "failed"))
+                rows.append([label, command] + ["failed"] * ((4 if args.regions else 2) + len(args.extra_refs)))
 
-    lines = ["| config | command | time (s) | relMSE |", "|---|---|---:|---:|"]
-    lines += [f"| {md_cell(a)} | {b} | {c} | {d} |" for a, b, c, d in rows]
+    header = ["config", "command", "time (s)", "relMSE"] + (["relMSE corners", "relMSE glossy"] if args.regions else [])
+    header += [f"relMSE vs {label}" for label, _ in args.extra_refs]
+    lines = ["| " + " | ".join(header) + " |", "|---|---|" + "---:|" * (len(header) - 2)]
+    lines += ["| " + md_cell(r[0]) + " | " + " | ".join(r[1:]) + " |" for r in rows]
     note = f"Scene `{md_cell(args.scene)}`, reference `{md_cell(args.reference)}`; median of {args.repeat} run(s)."
+    for label, path in args.extra_refs:
+        note += f" {md_cell(label)}: `{md_cell(path)}`."
+    if args.regions:
+        note += f" Regions `{md_cell(args.regions)}` (`manylight regions`)."
     if any(r[2].endswith("*") for r in rows):
         note += " *: wall clock of the process (no total_seconds in the stats JSON)."
     table = "\n".join(lines) + "\n\n" + note + "\n"

@@ -100,6 +100,26 @@ TEST(Cli, CompareReportsErrors) {
   EXPECT_EQ(diff.output.find("relmse=0 "), std::string::npos) << diff.output;
 }
 
+TEST(Cli, RegionsMasksFeedCompare) {
+  fs::path d = temp_dir("regions");
+  std::string ref = shared("references/cornell-box/reference.exr");
+  Result r = run("regions " + shared("references/cornell-box/scene.xml") + " -o " + (d / "regions.exr").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("corner_pixels="), std::string::npos) << r.output;
+  Result c = run("compare " + shared("references/cornell-box/half-a.exr") + " " + ref + " --regions " +
+                 (d / "regions.exr").string());
+  ASSERT_EQ(c.code, 0) << c.output;
+  for (const char* key : {"relmse=", "relmse_corner=", "corner_pixels=", "relmse_glossy=", "glossy_pixels=0"})
+    EXPECT_NE(c.output.find(key), std::string::npos) << key << "\n" << c.output;  // the box has no glossy BSDF
+  // A mask of another size names the file.
+  Result small = run("regions " + shared("references/cornell-box/scene.xml") + " --width 8 --height 8 -o " +
+                     (d / "small.exr").string());
+  ASSERT_EQ(small.code, 0) << small.output;
+  Result bad = run("compare " + ref + " " + ref + " --regions " + (d / "small.exr").string());
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.output.find("small.exr"), std::string::npos) << bad.output;
+}
+
 TEST(Cli, BadInputGivesAClearErrorAndNonZeroExit) {
   fs::path d = temp_dir("bad");
   struct Case {

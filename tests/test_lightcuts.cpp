@@ -216,7 +216,7 @@ TEST(LightcutsBounds, GeometricMaterialAndClusterBoundsAreNeverExceeded) {
   ASSERT_GT(receivers.size(), 40u);
   PointVPLKernel unbounded(kInfinity, kInfinity), bounded(2.f, kInfinity);
   PCG32 rng(3, 4);
-  size_t geo_checks = 0, mat_checks = 0, sum_checks = 0, finite = 0, lambertian = 0, glossy = 0;
+  size_t geo_checks = 0, mat_checks = 0, sum_checks = 0, finite = 0, lambertian = 0, glossy = 0, omni_cones = 0;
   double worst = 0;  // largest true / bound seen
   auto check = [&](double truth, double bound, const char* what, uint32_t node) {
     EXPECT_LE(truth, bound * (1.0 + 1e-5) + 1e-12) << what << " node " << node << " kind " << to_string(t.kind(node));
@@ -241,8 +241,9 @@ TEST(LightcutsBounds, GeometricMaterialAndClusterBoundsAreNeverExceeded) {
         const TreeLight& l = lights[j];
         Vec3 wi = kind == LightTreeKind::Directional ? l.p : normalize(l.p - x);
         double d2 = length_squared(l.p - x);
+        // Omni lights on reflect-only glossy surfaces send nothing below their plane.
         double gt = kind == LightTreeKind::Directional ? 1.0
-                    : kind == LightTreeKind::Omni     ? 1.0 / d2
+                    : kind == LightTreeKind::Omni     ? (l.hemisphere && !(dot(l.n, -wi) > 0.f) ? 0.0 : 1.0 / d2)
                                                       : std::max(0.f, dot(l.n, -wi)) / d2;
         check(gt, g, "geometric (light)", i), ++geo_checks;
         check(true_material(wi), mb.f_cos, "material (light)", i), ++mat_checks;
@@ -259,10 +260,12 @@ TEST(LightcutsBounds, GeometricMaterialAndClusterBoundsAreNeverExceeded) {
         Vec3 w = normalize(y - x);
         double d2 = length_squared(y - x);
         check(true_material(w), mb.f_cos, "material (box)", i), ++mat_checks;
-        if (kind == LightTreeKind::Oriented && t.cos_half(i) > -1.f) {
+        if (kind == LightTreeKind::Omni && t.cos_half(i) > -1.f) ++omni_cones;
+        if (t.cos_half(i) > -1.f) {  // oriented, or omni with hemispherical lights only
           Frame f = Frame::from_normal(t.axis(i));
           Vec3 n = f.to_world(square_to_uniform_cone(Vec2(rng.next_float(), rng.next_float()), t.cos_half(i)));
-          check(std::max(0.f, dot(n, -w)) / d2, g, "geometric (box, cone)", i), ++geo_checks;
+          double truth = kind == LightTreeKind::Oriented ? std::max(0.f, dot(n, -w)) / d2 : (dot(n, -w) > 0.f ? 1.0 / d2 : 0.0);
+          check(truth, g, "geometric (box, cone)", i), ++geo_checks;
         } else {
           check(1.0 / d2, g, "geometric (box)", i), ++geo_checks;
         }
@@ -285,6 +288,7 @@ TEST(LightcutsBounds, GeometricMaterialAndClusterBoundsAreNeverExceeded) {
   EXPECT_GT(lambertian, 5u);
   EXPECT_GT(glossy, 5u);
   EXPECT_GT(worst, 0.5);  // the bounds are tight somewhere (leaves: exact)
+  EXPECT_GT(omni_cones, 100u);  // glossy VPLs' half-space cones were exercised
 }
 
 namespace {

@@ -1,7 +1,8 @@
 // The `manylight` command: render, compare, info, methods.
 //   manylight                         renders the built-in Cornell box to manylight.exr/.png
 //   manylight render scene.xml -o out.exr --method path --spp 64 ...
-//   manylight compare image.exr reference.exr [--error-image err.png]
+//   manylight compare image.exr reference.exr [--error-image err.png] [--regions regions.exr]
+//   manylight regions scene.xml -o regions.exr [--width W --height H]   corner / glossy masks
 #include <unistd.h>
 
 #include <cstdio>
@@ -20,11 +21,26 @@ int main(int argc, char** argv) {
   CLI::App* render = app.add_subcommand("render", "render a scene (Mitsuba XML or OBJ; none = built-in Cornell box)");
   ml::add_render_options(*render, ra);
 
-  std::string cmp_image, cmp_ref, cmp_err;
+  std::string cmp_image, cmp_ref, cmp_err, cmp_regions;
   CLI::App* compare = app.add_subcommand("compare", "relative MSE, RMSE and MAE of an image against a reference");
   compare->add_option("image", cmp_image, "image to measure")->required()->check(CLI::ExistingFile);
   compare->add_option("reference", cmp_ref, "reference image")->required()->check(CLI::ExistingFile);
   compare->add_option("--error-image", cmp_err, "write a false-colour relative error image (PNG/EXR)");
+  compare->add_option("--regions", cmp_regions, "also the relMSE over the corner and glossy pixels of this `regions` image")
+      ->check(CLI::ExistingFile);
+
+  std::string reg_scene, reg_out;
+  std::vector<std::string> reg_defines;
+  int reg_w = -1, reg_h = -1;
+  float reg_radius = 0.05f;
+  CLI::App* regions = app.add_subcommand("regions", "masks of corner and glossy pixels (R, G; B = covered), for compare --regions");
+  regions->add_option("scene", reg_scene, "scene file (none = built-in Cornell box)");
+  regions->add_option("-o,--output", reg_out, "output image (EXR)")->required();
+  regions->add_option("--width", reg_w, "film width (overrides the scene)")->check(CLI::Range(1, 16384));
+  regions->add_option("--height", reg_h, "film height (overrides the scene)")->check(CLI::Range(1, 16384));
+  regions->add_option("--corner-radius", reg_radius,
+                      "reach of the corner test, a fraction of the scene's bounding radius (default 0.05)");
+  regions->add_option("-D,--define", reg_defines, "name=value for the scene's $name parameters");
 
   std::string info_scene;
   std::vector<std::string> info_defines;
@@ -40,7 +56,8 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
   try {
-    if (*compare) return ml::run_compare(cmp_image, cmp_ref, cmp_err);
+    if (*compare) return ml::run_compare(cmp_image, cmp_ref, cmp_err, cmp_regions);
+    if (*regions) return ml::run_regions(reg_scene, reg_defines, reg_w, reg_h, reg_radius, reg_out);
     if (*info) return ml::run_info(info_scene, info_defines);
     if (*methods) return ml::run_methods();
     // No subcommand: render the built-in scene with defaults.

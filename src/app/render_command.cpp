@@ -13,6 +13,7 @@
 #include "core/image.h"
 #include "core/parallel.h"
 #include "io/loaders.h"
+#include "render/regions.h"
 #include "render/render_loop.h"
 
 namespace ml {
@@ -168,6 +169,26 @@ int run_info(const std::string& path, const std::vector<std::string>& defines) {
   scene.build();
   for (const auto& w : scene.warnings.list()) std::printf("warning: %s\n", w.c_str());
   std::printf("%s", scene.to_string().c_str());
+  return 0;
+}
+
+int run_regions(const std::string& path, const std::vector<std::string>& defines, int width, int height,
+                float corner_radius, const std::string& output) {
+  Scene scene = load(path, defines);
+  if (width > 0) scene.film.width = width;
+  if (height > 0) scene.film.height = height;
+  if (int64_t(scene.film.width) * scene.film.height > (int64_t(1) << 26))
+    fail("film {}x{} is too large (at most 2^26 pixels)", scene.film.width, scene.film.height);
+  scene.build();
+  RegionOptions o;
+  o.corner_radius = corner_radius;
+  Image masks = classify_regions(scene, o);
+  size_t n[3] = {0, 0, 0};
+  for (const RGB& p : masks.pixels)
+    for (int c = 0; c < 3; ++c) n[c] += p[c] > 0.5f;
+  write_image(output, masks);
+  std::printf("regions: %dx%d, corner_pixels=%zu glossy_pixels=%zu covered_pixels=%zu -> %s\n", masks.width,
+              masks.height, n[0], n[1], n[2], output.c_str());
   return 0;
 }
 

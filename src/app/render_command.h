@@ -28,5 +28,9 @@ void add_render_options(CLI::App& app, RenderArgs& args);
 int run_render(const RenderArgs& args);
 int run_info(const std::string& scene, const std::vector<std::string>& defines);
 int run_methods();
+// `manylight regions`: writes the corner / glossy / covered masks of render/regions.h for the
+// scene's film (width, height > 0 override it) to `output` (EXR), and prints their pixel counts.
+int run_regions(const std::string& scene, const std::vector<std::string>& defines, int width, int height,
+                float corner_radius, const std::string& output);
 
 }  // namespace ml

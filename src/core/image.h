@@ -31,8 +31,12 @@ struct ImageErrors {
   double rel_mse = 0;  // mean over pixels and channels of (a-r)^2 / (r^2 + 0.01)
   double rmse = 0;
   double mae = 0;
+  size_t pixels = 0;  // how many pixels were compared
 };
 ImageErrors compare_images(const Image& img, const Image& ref);  // throws on a size mismatch
+// The same over the pixels whose `channel` (0-2) of `mask` is above 0.5 (a region of
+// render/regions.h); all zero when the mask selects no pixel. Throws on a size mismatch.
+ImageErrors compare_images_masked(const Image& img, const Image& ref, const Image& mask, int channel);
 // False-colour per-pixel relative squared error (log scale), for looking at where two images differ.
 Image relative_error_image(const Image& img, const Image& ref);
 

@@ -52,11 +52,17 @@ RGB Image::mean() const {
   return RGB(float(s[0] / n), float(s[1] / n), float(s[2] / n));
 }
 
-ImageErrors compare_images(const Image& img, const Image& ref) {
+namespace {
+
+ImageErrors compare_impl(const Image& img, const Image& ref, const Image* mask, int channel) {
   check_same_size(img, ref);
+  if (mask) check_same_size(*mask, ref);
   double rel = 0, sq = 0, abs_sum = 0;
+  size_t pixels = 0;
   for (int y = 0; y < ref.height; ++y) {
     for (int x = 0; x < ref.width; ++x) {
+      if (mask && !(mask->at(x, y)[channel] > 0.5f)) continue;
+      ++pixels;
       const RGB& a = img.at(x, y);
       const RGB& r = ref.at(x, y);
       for (int c = 0; c < 3; ++c) {
@@ -70,12 +76,23 @@ ImageErrors compare_images(const Image& img, const Image& ref) {
       }
     }
   }
-  const double n = 3.0 * double(ref.pixels.size());
   ImageErrors e;
+  e.pixels = pixels;
+  if (pixels == 0) return e;
+  const double n = 3.0 * double(pixels);
   e.rel_mse = rel / n;
   e.rmse = std::sqrt(sq / n);
   e.mae = abs_sum / n;
   return e;
+}
+
+}  // namespace
+
+ImageErrors compare_images(const Image& img, const Image& ref) { return compare_impl(img, ref, nullptr, 0); }
+
+ImageErrors compare_images_masked(const Image& img, const Image& ref, const Image& mask, int channel) {
+  if (channel < 0 || channel > 2) fail("mask channel {} must be 0, 1 or 2", channel);
+  return compare_impl(img, ref, &mask, channel);
 }
 
 Image relative_error_image(const Image& img, const Image& ref) {

@@ -51,7 +51,12 @@ TreeLight classify_vpl(const Scene& scene, const VPL& v, uint32_t index) {
       } else {
         // max over outgoing w of f(w, wi) cos(w) = max_f_cos(wi) when f is reciprocal.
         t.kind = LightTreeKind::Omni;
-        t.intensity = v.flux * bsdf.max_f_cos(ctx, Frame::from_normal(n).to_local(wi));
+        const Vec3 wl = Frame::from_normal(n).to_local(wi);
+        t.intensity = v.flux * bsdf.max_f_cos(ctx, wl);
+        if (!(bsdf.lobes() & kLobeTransmission)) {
+          t.hemisphere = true;
+          t.n = wl.z >= 0.f ? n : -n;
+        }
       }
       break;
     }
@@ -172,7 +177,7 @@ struct LightTree::Builder {
   void leaf(uint32_t node, const TreeLight& l) {
     t.nodes_[node].lo = t.nodes_[node].hi = l.p;
     t.nodes_[node].leaf = 1;
-    if (l.kind == LightTreeKind::Oriented) {
+    if (l.kind == LightTreeKind::Oriented || l.hemisphere) {
       t.nodes_[node].axis = l.n;
       t.nodes_[node].cos_half = 1.f;
     } else {

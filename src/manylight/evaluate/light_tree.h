@@ -7,7 +7,9 @@
 //                a cosine lobe around an emission normal; nodes bound the normals by a cone.
 //   Omni         LightRef point and spot lights, and Surface VPLs on non-Lambertian surfaces
 //                (their lobe f_y cos_y has no cosine we can factor out, so it is bounded as a
-//                whole by max_f_cos and the node needs no cone).
+//                whole by max_f_cos). Those on reflect-only BSDFs light only the half-space
+//                their incident side faces: their nodes keep a normal cone too, used to cull
+//                (not to scale) the bound; any point light in a node makes its cone the sphere.
 //   Directional  Directional VPLs (environment) and LightRef directional lights: a bounding box
 //                of unit directions toward the light instead of a position.
 //
@@ -56,11 +58,14 @@ const char* to_string(LightTreeKind k);
 // One VPL as the tree sees it.
 struct TreeLight {
   Vec3 p;           // position; Directional: unit direction from receivers toward the light
-  Vec3 n;           // Oriented: the emission-side normal (unit); otherwise unused
+  Vec3 n;           // Oriented, and Omni with `hemisphere`: the emission-side normal (unit)
   RGB intensity;    // see the file comment
   uint32_t vpl = 0; // index in the VPLSet
   uint32_t depth = 0;
   float radius = 0;  // virtual spherical light radius (Surface VPLs, §5.4); 0: a point
+  // Omni lights that send nothing below the plane of n: Surface VPLs on reflect-only,
+  // non-Lambertian BSDFs (f_y(wo, wi) = 0 when wo and wi are on opposite sides).
+  bool hemisphere = false;
   LightTreeKind kind = LightTreeKind::Omni;
 };
 

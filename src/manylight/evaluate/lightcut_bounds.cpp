@@ -122,9 +122,10 @@ float geometric_bound(const LightTree& tree, uint32_t node, const Vec3& x, float
   float d2 = std::max(distance2_to_box(x, lo, hi) * kDist2Slack, min_d2);
   const float rmax = tree.radius_max(node);
   const float inv_d2 = rmax > 0.f ? sphere_solid_angle_bound(d2, tree.radius_min(node), rmax) : 1.f / d2;
-  if (k == LightTreeKind::Omni) return inv_d2;
   // Oriented: the smallest angle between the cone axis and a direction from the box (grown by
-  // the largest sphere radius) to x, less the cone's half-angle (Walter et al. §4.3), as a cosine.
+  // the largest sphere radius) to x, less the cone's half-angle (Walter et al. §4.3), as a
+  // cosine. Omni nodes with a cone (hemispherical lights only) use it to cull: 0 when x is
+  // below every light's plane, else 1/d² unscaled.
   float cos_bound = 1.f;
   const float cos_half = tree.cos_half(node);
   if (cos_half > -1.f) {
@@ -136,6 +137,7 @@ float geometric_bound(const LightTree& tree, uint32_t node, const Vec3& x, float
     cos_bound = std::max(0.f, widen_cos(cos_bound));
   }
   if (cos_bound == 0.f) return 0.f;
+  if (k == LightTreeKind::Omni) return inv_d2;
   return cos_bound * inv_d2;
 }
 
