@@ -175,6 +175,43 @@ TEST(BsdfBounds, MaxFCosIsAnUpperBound) {
     }
 }
 
+TEST(BsdfBounds, OffMirrorBoundHoldsAndIsTighterForGlossyLobes) {
+  // f cos over the directions at least `angle` from the mirror direction of wo, by random
+  // directions, the sampler's and a dense ring at exactly `angle` (where the maximum sits for
+  // lobes that fall off from the mirror), against max_f_cos_off_mirror.
+  BSDFContext ctx;
+  PCG32 rng(31, 32);
+  auto all = reflection_bsdfs();
+  all.push_back({"roughconductor ggx 0.1", make_rough_conductor(MicrofacetType::GGX, 0.1f, 0.1f, RGB(0.2f), RGB(3.f), C(1.f))});
+  all.push_back({"roughconductor beckmann 0.05x0.2",
+                 make_rough_conductor(MicrofacetType::Beckmann, 0.05f, 0.2f, RGB(0.2f), RGB(3.f), C(1.f))});
+  all.push_back({"principled r=0.2", make_principled(C(0.8f), 0.5f, 0.2f, 0.5f)});
+  size_t tighter = 0;
+  for (auto& [name, b] : all)
+    for (float th : {0.f, 30.f, 60.f, 85.f})
+      for (float angle_deg : {10.f, 25.f, 60.f}) {
+        const float angle = angle_deg * kPi / 180.f;
+        Vec3 wo = dir(th, 15.f);
+        const Vec3 mirror(-wo.x, -wo.y, wo.z);
+        const float bound = b->max_f_cos_off_mirror(ctx, wo, angle);
+        float seen = 0;
+        auto look = [&](const Vec3& wi) {
+          if (!(length_squared(wi) > 0.f) || dot(wi, mirror) > std::cos(angle)) return;
+          seen = std::max(seen, b->f(ctx, wo, wi).max_component() * std::abs(wi.z));
+        };
+        for (int i = 0; i < 20000; ++i) look((i & 1) ? random_dir(rng) : draw(*b, ctx, wo, rng).wi);
+        Frame f = Frame::from_normal(mirror);
+        for (int k = 0; k < 720; ++k) {
+          float phi = 2.f * kPi * float(k) / 720.f, a = angle * 1.0001f;
+          look(f.to_world(Vec3(std::cos(phi) * std::sin(a), std::sin(phi) * std::sin(a), std::cos(a))));
+        }
+        EXPECT_LE(seen, bound * 1.0001f + 1e-7f) << name << " theta_o=" << th << " angle=" << angle_deg;
+        EXPECT_LE(bound, b->max_f_cos(ctx, wo) * 1.0001f) << name;
+        if (bound < 0.5f * b->max_f_cos(ctx, wo)) ++tighter;
+      }
+  EXPECT_GT(tighter, 20u);  // the microfacet and Phong lobes gain from it
+}
+
 TEST(BsdfBounds, MaxFCosIsExactForDiffuseAndPhong) {
   BSDFContext ctx;
   BSDFRef d = make_diffuse(C(0.3f, 0.8f, 0.5f));

@@ -2,7 +2,10 @@
 // Cycles reference, where bounding removes energy (§5), generation invariants.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include "core/image.h"
 #include "image_test_util.h"
@@ -231,4 +234,29 @@ TEST(InstantRadiosity, BadParametersAreErrors) {
   EXPECT_THROW(make("clamp", "abc"), Error);
   EXPECT_THROW(make("direct", "sometimes"), Error);
   EXPECT_THROW(make("clamping", "2"), Error);
+}
+
+TEST(InstantRadiosity, LightPathsDoNotLeakIntoAClosedGlossySphere) {
+  // CornellBox-Glossy's sphere is a closed, smooth-shaded mesh with Phong kd + ks = 1.36 (it
+  // reflects more than it receives). Directions above the shading normal but below the true
+  // surface used to carry light paths inside it, where they bounced 40+ times gaining energy:
+  // VPL fluxes 1600x the mean and IR images with pixels of 10^4. Such paths now stop.
+  Scene s = load_scene(std::string(MANYLIGHT_SHARED_DIR) + "/scenes/cornell-box-mcguire/CornellBox-Glossy.obj");
+  s.build();
+  RandomWalkOptions o;
+  o.target_vpls = 20000;
+  o.seed = 3;
+  uint64_t rays = 0;
+  VPLSet set = generate_random_walk_vpls(s, o, rays);
+  double sum = 0, peak = 0;
+  uint32_t deepest = 0;
+  for (const VPL& v : set.vpls) {
+    sum += v.flux.max_component();
+    peak = std::max(peak, double(v.flux.max_component()));
+    deepest = std::max(deepest, v.depth);
+  }
+  const double mean = sum / double(set.size());
+  std::printf("[ glossy sphere ] %zu VPLs: peak flux / mean %.1f, deepest vertex %u\n", set.size(), peak / mean, deepest);
+  EXPECT_LT(peak / mean, 50.0);
+  EXPECT_LT(deepest, 30u);
 }

@@ -78,13 +78,14 @@ TEST(LightcutsVsl, ClusterBoundsHoldForSpheres) {
   size_t checks = 0, inside = 0;
   double worst = 0;
   for (const Receiver& r : receivers) {
-    const ReceiverBounds rb = make_receiver_bounds(r, kInfinity);
+    const ReceiverBounds rb = make_receiver_bounds(r, vsl);
+    ASSERT_TRUE(rb.spheres);
     for (uint32_t i = 0; i < t.node_count(); ++i) {
       double sum = 0;
       for (uint32_t j : below[i]) {
         sum += vsl.eval_index(s, r, set, j).value.luminance();
         const VPL& v = set.vpls[j];
-        if (v.type() == VPLType::Surface && length(v.p - r.si.p) < v.radius) ++inside;
+        if (t.is_leaf(i) && v.type() == VPLType::Surface && length(v.p - r.si.p) < v.radius) ++inside;
       }
       const double bound = cluster_bound(rb, t, i);
       EXPECT_LE(sum, bound * (1.0 + 1e-4) + 1e-12) << "node " << i << " kind " << to_string(t.kind(i));
@@ -98,7 +99,7 @@ TEST(LightcutsVsl, ClusterBoundsHoldForSpheres) {
   }
   std::printf("[ vsl bounds ] %zu cluster checks, %zu receiver-inside-sphere pairs, largest true/bound %.4f\n", checks,
               inside, worst);
-  EXPECT_GT(inside, 100u);
+  EXPECT_GT(inside, 50u);  // distinct (receiver, sphere) pairs
   EXPECT_GT(worst, 0.2);  // not vacuous: leaves come close
 }
 
@@ -117,14 +118,26 @@ TEST(LightcutsVsl, EqualsBruteForceAtZeroThreshold) {
   EvalScratch scratch;
   ShadeCounts counts;
   size_t n = 0;
+  double total = 0;
   for (const Receiver& r : camera_receivers(s)) {
     ShadeCounts bc;
     double a = lc.shade(s, r, set, vsl, scratch, counts).luminance();
     double b = bf.shade(s, r, set, vsl, scratch, bc).luminance();
     EXPECT_NEAR(a, b, 1e-4 * b + 1e-9);
+    total += b;
     ++n;
   }
   EXPECT_GT(n, 50u);
+  EXPECT_GT(total / double(n), 1e-3);
+  // Without the radii in the VPLs the tree cannot bound spheres: refused, not wrong.
+  VPLSet points = set;
+  for (VPL& v : points.vpls) v.radius = 0.f;
+  VSLKernel fixed([] { VSLOptions o; o.radius = 0.1f; return o; }());
+  fixed.prepare(s, points);
+  LightcutsEvaluator lc2(o);
+  lc2.prepare(s, points);
+  ShadeCounts c2;
+  EXPECT_THROW(lc2.shade(s, camera_receivers(s).front(), points, fixed, scratch, c2), Error);
 }
 
 TEST(LightcutsVsl, LightcutsAndStochasticLightcutsRenderWithVslsThroughInstantRadiosity) {

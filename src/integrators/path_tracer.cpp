@@ -101,13 +101,16 @@ RGB PathTracer::li(const Scene& scene, const Ray& camera_ray, Sampler& sampler, 
     float u_lobe = sampler.next_1d();
     BSDFSample bs = bsdf.sample(ctx, wo, u_lobe, sampler.next_2d());
     if (!bs.valid() || bs.weight.is_black()) break;
+    // No light leaks through shading normals (SurfaceInteraction::same_side_of_both_normals).
+    const Vec3 wi_world = si.to_world(bs.wi);
+    if (!si.same_side_of_both_normals(-ray.d) || !si.same_side_of_both_normals(wi_world)) break;
     beta *= bs.weight;
     prev_bsdf_pdf = bs.pdf;
     prev_delta = (bs.lobe & kLobeSpecular) != 0;
     prev_p = si.p;
     prev_n = si.ns();
     eta_scale *= bs.eta * bs.eta;
-    ray = si.spawn(si.to_world(bs.wi));
+    ray = si.spawn(wi_world);
 
     if (depth >= rr_depth_) {
       // Survival by throughput, with the refraction scale removed so that paths inside glass

@@ -55,6 +55,13 @@ class BSDF {
   // Upper bound of f(wo, wi)*cos(wi) over all wi for this wo (Lightcuts' material bound, §6.2).
   // Must never be below the true value; may be loose for microfacet lobes.
   virtual float max_f_cos(const BSDFContext& ctx, const Vec3& wo) const = 0;
+  // Upper bound of f(wo, wi)*cos(wi) over the wi at least `angle` radians away from the
+  // mirror direction of wo, (-wo.x, -wo.y, wo.z): how much a glossy lobe can send off its
+  // peak (Lightcuts' bound for glossy VPLs). Default: max_f_cos, which holds for any angle.
+  virtual float max_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const {
+    (void)angle;
+    return max_f_cos(ctx, wo);
+  }
   virtual std::string to_string() const = 0;
   // True when f(wo, wi) does not depend on the directions, only on whether they are on
   // allowed sides (Lambertian, one- or two-sided). Many-light kernels then evaluate f once

@@ -52,6 +52,13 @@ struct SurfaceInteraction {
   Vec3 to_local(const Vec3& w) const { return shading.to_local(w); }
   Vec3 to_world(const Vec3& w) const { return shading.to_world(w); }
   Vec3 ns() const { return shading.n; }
+  // Whether w is on the same side of the true surface (ng, taken on ns's side) as of the
+  // shading normal. Where it is not, a path following w would pass through the surface
+  // (shading-normal light leaks into closed objects); transport stops there (as Mitsuba).
+  bool same_side_of_both_normals(const Vec3& w) const {
+    const float g = dot(w, ng), s = dot(w, shading.n);
+    return dot(ng, shading.n) >= 0.f ? g * s > 0.f : g * s < 0.f;
+  }
   // A ray leaving the surface along w, started on the side w points to.
   Ray spawn(const Vec3& w) const {
     return Ray{offset_ray_origin(p, dot(w, ng) > 0 ? ng : -ng), w, 0.f, kInfinity};

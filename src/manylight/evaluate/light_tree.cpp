@@ -57,6 +57,9 @@ TreeLight classify_vpl(const Scene& scene, const VPL& v, uint32_t index) {
           t.hemisphere = true;
           t.n = wl.z >= 0.f ? n : -n;
         }
+        t.has_mirror = true;
+        t.mirror = normalize(Frame::from_normal(n).to_world(Vec3(-wl.x, -wl.y, wl.z)));
+        t.intensity_off = v.flux * bsdf.max_f_cos_off_mirror(ctx, wl, kMirrorAngle);
       }
       break;
     }
@@ -191,6 +194,15 @@ struct LightTree::Builder {
     t.nodes_[node].kind = uint8_t(l.kind);
     t.nodes_[node].min_depth = uint8_t(std::min<uint32_t>(l.depth, 255));
     if (!t.rmax_.empty()) t.rmin_[node] = t.rmax_[node] = l.radius;
+    if (!t.mirror_.empty()) {
+      MirrorCone& m = t.mirror_[node];
+      m = MirrorCone{};
+      if (l.has_mirror) {
+        m.axis = l.mirror;
+        m.cos_half = 1.f;
+        m.weight_off = l.intensity_off.luminance();
+      }
+    }
   }
 
   // Where to cut [begin, end): returns the size of the left part (0 < m_left < m).
@@ -315,6 +327,11 @@ struct LightTree::Builder {
       t.rmin_[node] = std::min(t.rmin_[l], t.rmin_[r]);
       t.rmax_[node] = std::max(t.rmax_[l], t.rmax_[r]);
     }
+    if (!t.mirror_.empty()) {
+      const MirrorCone &a = t.mirror_[l], &b = t.mirror_[r];
+      Cone u = cone_union(Cone{a.axis, a.cos_half}, Cone{b.axis, b.cos_half});
+      t.mirror_[node] = MirrorCone{u.axis, u.cos_half, a.weight_off + b.weight_off};
+    }
   }
 };
 
@@ -323,6 +340,7 @@ void LightTree::resize(size_t n) {
   intensity_.assign(n, RGB());
   rmin_.clear();
   rmax_.clear();
+  mirror_.clear();
 }
 
 void LightTree::build(const Scene& scene, const VPLSet& vpls, uint64_t seed) {
@@ -357,6 +375,8 @@ void LightTree::build(std::vector<TreeLight> lights, uint64_t seed) {
   std::stable_sort(lights.begin(), lights.end(),
                    [](const TreeLight& a, const TreeLight& b) { return uint8_t(a.kind) < uint8_t(b.kind); });
   resize(n ? 2 * n - 1 : 0);
+  if (std::any_of(lights.begin(), lights.end(), [](const TreeLight& l) { return l.has_mirror; }))
+    mirror_.assign(n ? 2 * n - 1 : 0, MirrorCone{});
   if (std::any_of(lights.begin(), lights.end(), [](const TreeLight& l) { return l.radius > 0.f; })) {
     rmin_.assign(n ? 2 * n - 1 : 0, 0.f);
     rmax_.assign(n ? 2 * n - 1 : 0, 0.f);
@@ -381,10 +401,12 @@ void LightTree::build(std::vector<TreeLight> lights, uint64_t seed) {
     rmin_.resize(used);
     rmax_.resize(used);
   }
+  if (!mirror_.empty()) mirror_.resize(used);
   stats_.lights = n;
   stats_.nodes = used;
   stats_.bytes = used * (sizeof(Node) + sizeof(RGB)) +
-                 light_weight_.size() * sizeof(float) + (rmin_.size() + rmax_.size()) * sizeof(float);
+                 light_weight_.size() * sizeof(float) + (rmin_.size() + rmax_.size()) * sizeof(float) +
+                 mirror_.size() * sizeof(MirrorCone);
   stats_.build_seconds = timer.seconds();
 }
 

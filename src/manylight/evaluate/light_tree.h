@@ -52,6 +52,11 @@
 namespace ml {
 
 enum class LightTreeKind : uint8_t { Omni = 0, Oriented = 1, Directional = 2 };
+
+// Glossy VPLs (Omni Surface VPLs) send most of their light near the mirror direction of the
+// incident light; beyond this angle from it their lobe is bounded by the smaller
+// BSDF::max_f_cos_off_mirror (lightcut_bounds.h uses it when a receiver is that far off).
+inline constexpr float kMirrorAngle = 0.436f;  // 25 degrees
 inline constexpr int kLightTreeKinds = 3;
 const char* to_string(LightTreeKind k);
 
@@ -66,6 +71,11 @@ struct TreeLight {
   // Omni lights that send nothing below the plane of n: Surface VPLs on reflect-only,
   // non-Lambertian BSDFs (f_y(wo, wi) = 0 when wo and wi are on opposite sides).
   bool hemisphere = false;
+  // Omni Surface VPLs: the mirror direction of the incident light (unit, world) and the
+  // intensity bound for directions at least kMirrorAngle away from it (BSDF::max_f_cos_off_mirror).
+  bool has_mirror = false;
+  Vec3 mirror;
+  RGB intensity_off;
   LightTreeKind kind = LightTreeKind::Omni;
 };
 
@@ -122,6 +132,17 @@ class LightTree {
   // point lights): the sphere bounds of lightcut_bounds.h. Stored only when some light has one.
   float radius_min(uint32_t i) const { return rmin_.empty() ? 0.f : rmin_[i]; }
   float radius_max(uint32_t i) const { return rmax_.empty() ? 0.f : rmax_[i]; }
+  bool has_radii() const { return !rmax_.empty(); }
+  // Omni nodes of glossy VPLs: a cone holding every light's mirror direction (cos_half -1:
+  // none, e.g. a point light is below) and the summed luminance of their off-mirror
+  // intensities. Stored only when some light has a mirror direction.
+  struct MirrorCone {
+    Vec3 axis;
+    float cos_half = -1.f;
+    float weight_off = 0.f;
+  };
+  bool has_mirror_cones() const { return !mirror_.empty(); }
+  const MirrorCone& mirror_cone(uint32_t i) const { return mirror_[i]; }
   // Scalar weight of VPL j's own light (what its representative share is measured against).
   float light_weight(uint32_t vpl) const { return light_weight_[vpl]; }
 
@@ -155,6 +176,7 @@ class LightTree {
   std::vector<Node> nodes_;
   std::vector<RGB> intensity_;  // cold: the build and tests read it
   std::vector<float> rmin_, rmax_;  // empty unless some light is a sphere
+  std::vector<MirrorCone> mirror_;  // empty unless some light has a mirror direction
   std::vector<float> light_weight_;  // per VPL index
   LightTreeStats stats_;
 };

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "manylight/kernel/point_vpl.h"
+#include "manylight/kernel/vsl.h"
 
 namespace ml {
 
@@ -84,6 +85,12 @@ ReceiverBounds make_receiver_bounds(const Receiver& r, float g_bound) {
   return rb;
 }
 
+ReceiverBounds make_receiver_bounds(const Receiver& r, const VPLKernel& kernel) {
+  ReceiverBounds rb = make_receiver_bounds(r, kernel_g_bound(kernel));
+  rb.spheres = dynamic_cast<const VSLKernel*>(&kernel) != nullptr;
+  return rb;
+}
+
 float kernel_g_bound(const VPLKernel& kernel) {
   if (const auto* k = dynamic_cast<const PointVPLKernel*>(&kernel)) return k->g_bound();
   return kInfinity;
@@ -101,7 +108,7 @@ MaterialBound material_bound(const ReceiverBounds& rb, const LightTree& tree, ui
     cmax = max_cos_to_box(rb.n_frame, tree.lo(node), tree.hi(node));
   } else {
     // Spheres: the directions toward any point within radius_max of a centre.
-    const Vec3 r(tree.radius_max(node));
+    const Vec3 r(rb.spheres ? tree.radius_max(node) : 0.f);
     cmax = max_cos_to_box(rb.n_frame, tree.lo(node) - r - rb.x, tree.hi(node) + r - rb.x);
   }
   cmax = widen_cos(cmax);
@@ -115,12 +122,12 @@ MaterialBound material_bound(const ReceiverBounds& rb, const LightTree& tree, ui
   return mb;
 }
 
-float geometric_bound(const LightTree& tree, uint32_t node, const Vec3& x, float min_d2) {
+float geometric_bound(const LightTree& tree, uint32_t node, const Vec3& x, float min_d2, bool spheres) {
   const LightTreeKind k = tree.kind(node);
   if (k == LightTreeKind::Directional) return 1.f;
   const Vec3 &lo = tree.lo(node), &hi = tree.hi(node);
   float d2 = std::max(distance2_to_box(x, lo, hi) * kDist2Slack, min_d2);
-  const float rmax = tree.radius_max(node);
+  const float rmax = spheres ? tree.radius_max(node) : 0.f;
   const float inv_d2 = rmax > 0.f ? sphere_solid_angle_bound(d2, tree.radius_min(node), rmax) : 1.f / d2;
   // Oriented: the smallest angle between the cone axis and a direction from the box (grown by
   // the largest sphere radius) to x, less the cone's half-angle (Walter et al. §4.3), as a
@@ -143,14 +150,29 @@ float geometric_bound(const LightTree& tree, uint32_t node, const Vec3& x, float
 
 namespace {
 
-float bound_impl(const ReceiverBounds& rb, const LightTree& tree, uint32_t node, bool importance) {
+// The node's weight, or its smaller off-mirror weight when every direction from its lights
+// (grown by the sphere radius) to x is at least kMirrorAngle away from every light's mirror
+// direction: angle(x - y_j, r_j) >= θ_min - θ_cone >= kMirrorAngle.
+float glossy_weight(const LightTree& tree, uint32_t node, const Vec3& x, bool spheres) {
   const float w = tree.weight(node);
+  if (tree.kind(node) != LightTreeKind::Omni || !tree.has_mirror_cones()) return w;
+  const LightTree::MirrorCone& m = tree.mirror_cone(node);
+  if (!(m.cos_half > -1.f)) return w;
+  const float theta = std::acos(std::clamp(m.cos_half, -1.f, 1.f)) + kMirrorAngle;
+  if (theta >= kPi) return w;
+  const Vec3 r(spheres ? tree.radius_max(node) : 0.f);
+  const float c = max_cos_to_box(m.axis, x - tree.hi(node) - r, x - tree.lo(node) + r);
+  return widen_cos(c) <= std::cos(theta) ? std::min(w, m.weight_off) : w;
+}
+
+float bound_impl(const ReceiverBounds& rb, const LightTree& tree, uint32_t node, bool importance) {
+  const float w = glossy_weight(tree, node, rb.x, rb.spheres);
   if (!(w > 0.f) || tree.min_depth(node) > rb.max_vpl_depth) return 0.f;
   MaterialBound mb = material_bound(rb, tree, node);
   if (!(mb.f_cos > 0.f)) return 0.f;
   float min_d2 = 0.f;
   if (importance) min_d2 = 0.25f * length_squared(tree.hi(node) - tree.lo(node));
-  float g = geometric_bound(tree, node, rb.x, min_d2);
+  float g = geometric_bound(tree, node, rb.x, min_d2, rb.spheres);
   if (!(g > 0.f)) return 0.f;
   float term = mb.f_cos * g;
   // The kernel clamps G_b = min(cos_x cos_y / d^2, b) for surface and oriented VPLs only.

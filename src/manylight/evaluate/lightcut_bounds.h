@@ -22,6 +22,11 @@
 //             sphere_solid_angle_bound (exact for one sphere at the box's distance,
 //             conservative for a node). Point lights in the same node are covered too (its
 //             bound is at least 1/d²).
+//   glossy    omni nodes of glossy VPLs seen from at least kMirrorAngle (light_tree.h) off
+//             every light's mirror direction (their cone of mirror directions, widened)
+//             use the sum of the lights' off-mirror intensities (BSDF::max_f_cos_off_mirror:
+//             microfacet D bounded beyond half that angle, Phong's lobe at that angle) —
+//             conservative; nodes whose receivers are near the mirror keep the peak bound.
 //   clamp     for oriented nodes seen from Lambertian receivers, also <= (ρ/π) b I_C, so that
 //             with a kernel that bounds G the bound is finite even inside the box, and
 //             Lightcuts converges to bounded brute force (exact: G_b <= b).
@@ -58,8 +63,12 @@ struct ReceiverBounds {
   bool reflect_only = true;
   uint32_t max_vpl_depth = ~0u;
   float g_bound = kInfinity;  // the kernel's b (infinite: G unbounded)
+  bool spheres = false;       // the kernel is VSLKernel: nodes' radii are spheres
 };
 ReceiverBounds make_receiver_bounds(const Receiver& r, float g_bound);
+// For `kernel`: its G bound, and spheres when it is the VSL kernel (VPL::radius is then read
+// from the tree; with any other kernel radii are ignored: point bounds).
+ReceiverBounds make_receiver_bounds(const Receiver& r, const VPLKernel& kernel);
 // The kernel's bound b on G when it is the point-VPL kernel; infinite otherwise.
 float kernel_g_bound(const VPLKernel& kernel);
 
@@ -69,7 +78,8 @@ struct MaterialBound {
 };
 MaterialBound material_bound(const ReceiverBounds& rb, const LightTree& tree, uint32_t node);
 // G of the file comment. min_d2 > 0 replaces distances below sqrt(min_d2) (importance only).
-float geometric_bound(const LightTree& tree, uint32_t node, const Vec3& x, float min_d2 = 0.f);
+// `spheres`: use the node's radii (virtual spherical lights).
+float geometric_bound(const LightTree& tree, uint32_t node, const Vec3& x, float min_d2 = 0.f, bool spheres = false);
 
 // lum(I_C) M G with the clamp: the bound on the luminance the node can send to the receiver.
 // 0 when the node is black, beyond the receiver's max_vpl_depth, or entirely behind it.

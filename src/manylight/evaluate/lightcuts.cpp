@@ -70,7 +70,11 @@ RGB LightcutsEvaluator::shade_cut(const Scene& scene, const Receiver& r, const V
   entries.clear();
   heap.clear();
   leaves.clear();
-  const ReceiverBounds rb = make_receiver_bounds(r, kernel_g_bound(kernel));
+  const ReceiverBounds rb = make_receiver_bounds(r, kernel);
+  // Sphere kernels need the radii in the VPL records the tree was built from.
+  if (rb.spheres && !tree_.has_radii() && tree_.light_count() > 0)
+    fail("virtual spherical lights: the light tree has no radii; copy the kernel's radii into the VPLs before "
+         "prepare() (IRSingularity::attach_radii)");
   double sum[3] = {0, 0, 0}, bounded = 0, unbounded = 0;
   uint64_t cut = 0, rays = 0;
 

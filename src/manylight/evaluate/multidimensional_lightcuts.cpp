@@ -221,7 +221,7 @@ RGB MultidimensionalLightcuts::shade_pixel(const Scene& scene, const std::vector
   uint64_t key = samples.size();
   for (uint32_t i = 0; i < samples.size(); ++i) {
     const GatherSample& s = samples[i];
-    const ReceiverBounds rb = make_receiver_bounds(s.r, b);
+    const ReceiverBounds rb = make_receiver_bounds(s.r, kernel);
     GatherPoint p;
     p.x = rb.x;
     p.n = rb.n_side;

@@ -55,7 +55,11 @@ RGB StochasticLightcutsEvaluator::shade(const Scene& scene, const Receiver& r, c
   thread_local std::vector<uint32_t> leaves;
   heap.clear();
   leaves.clear();
-  const ReceiverBounds rb = make_receiver_bounds(r, kernel_g_bound(kernel));
+  const ReceiverBounds rb = make_receiver_bounds(r, kernel);
+  // Sphere kernels need the radii in the VPL records the tree was built from.
+  if (rb.spheres && !tree_.has_radii() && tree_.light_count() > 0)
+    fail("virtual spherical lights: the light tree has no radii; copy the kernel's radii into the VPLs before "
+         "prepare() (IRSingularity::attach_radii)");
 
   // Cut selection by the bound alone (no visibility, nothing evaluated).
   auto visit = [&](uint32_t node) {

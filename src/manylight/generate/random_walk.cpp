@@ -84,13 +84,18 @@ void trace_light_path(const Scene& scene, const RandomWalkOptions& opt, Sampler&
     BSDFSample bs = bsdf.sample(ctx, wo, u_lobe, sampler.next_2d());
     if (!bs.valid() || bs.weight.is_black()) break;
     Vec3 wi = si.to_world(bs.wi);
+    // Light leaks through shading normals: a direction on one side of the shading normal and
+    // the other of the true surface would carry the path into closed objects (Mitsuba's rule:
+    // stop there; so does the path tracer).
+    if (!si.same_side_of_both_normals(wi_world) || !si.same_side_of_both_normals(wi)) break;
     // Shading-normal correction for adjoint transport (Veach 1997, §5.3): |wo.ng wi.ns| / |wo.ns wi.ng|.
     float denom = std::abs(dot(wi_world, si.ns()) * dot(wi, si.ng));
     float corr = denom > 0 ? std::abs(dot(wi_world, si.ng) * dot(wi, si.ns())) / denom : 0.f;
     RGB w = bs.weight * corr;
     if (vertex >= opt.rr_depth) {
       // Survival proportional to the albedo the sample carries (f cos / pdf).
-      float q = std::min(w.max_component(), 1.f);
+      // At most 0.95 so that paths end even on BSDFs that reflect more than they receive.
+      float q = std::min(w.max_component(), 0.95f);
       if (!(q > 0.f) || sampler.next_1d() >= q) break;
       w = w / q;
     }

@@ -188,6 +188,25 @@ float Microfacet::max_D() const {
   return float(norm * (1 + t) * (1 + t) * std::exp(-t * k));
 }
 
+float Microfacet::max_D_beyond(float theta_h) const {
+  if (!(theta_h > 0.f)) return max_D();
+  if (theta_h >= 0.5f * kPi) return 0.f;
+  // As max_D: along the azimuth of smallest curvature k, as a function of t = tan^2 >= t0.
+  const double amax = std::max(ax_, ay_), k = 1 / (amax * amax);
+  const double norm = 1 / (kPiD * ax_ * ay_);
+  const double tn = std::tan(double(theta_h)), t0 = tn * tn;
+  auto ggx = [&](double t) { return norm * (1 + t) * (1 + t) / ((1 + t * k) * (1 + t * k)); };
+  auto beckmann = [&](double t) { return norm * (1 + t) * (1 + t) * std::exp(-t * k); };
+  double v;
+  if (type_ == MicrofacetType::GGX) {
+    v = k >= 1 ? ggx(t0) : norm / (k * k);  // falls with t when k >= 1, else rises to grazing
+  } else {
+    const double peak = k >= 2 ? 0.0 : 2 / k - 1;  // the one maximum of (1 + t)^2 exp(-t k)
+    v = beckmann(std::max(t0, peak));
+  }
+  return float(v * (1 + 1e-5));  // rounding slack: a bound
+}
+
 std::string Microfacet::to_string() const {
   return fmt::format("{}(alpha_u={}, alpha_v={})", type_ == MicrofacetType::GGX ? "ggx" : "beckmann", ax_, ay_);
 }

@@ -41,6 +41,10 @@ class Microfacet {
 
   // The largest value D takes over all normals (for max_f_cos bounds).
   float max_D() const;
+  // The largest value D takes over the normals at least theta_h radians from the z axis: a
+  // reflection lobe off its mirror direction by `angle` has a half vector at least angle / 2
+  // from the normal (reflection about m is 2-Lipschitz in m), so its D is at most this.
+  float max_D_beyond(float theta_h) const;
   std::string to_string() const;
 
  private:

@@ -94,6 +94,16 @@ class Phong final : public BSDF {
     }
     return float(best * (1 + 1e-4));
   }
+  // Off the mirror direction by at least `angle`: cos(wi) <= 1 and the lobe is at most
+  // cos^n(angle) of its peak; never above the exact max_f_cos.
+  float max_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const override {
+    if (wo.z <= 0.f) return 0.f;
+    const float full = max_f_cos(ctx, wo);
+    if (!(angle > 0.f)) return full;
+    const float lobe = angle < 0.5f * kPi ? (n_ + 2.f) * kInv2Pi * std::pow(std::cos(angle), n_) : 0.f;
+    const float off = (kd_->eval(ctx.uv).max_component() * kInvPi + ks_->eval(ctx.uv).max_component() * lobe) * (1.f + 1e-4f);
+    return std::min(full, off);
+  }
 
   std::string to_string() const override {
     return fmt::format("Phong[kd={}, ks={}, exponent={}]", kd_->to_string(), ks_->to_string(), n_);

@@ -103,11 +103,16 @@ class Principled final : public BSDF {
   // Conservative. Specular: F <= (1 - metallic) + metallic max(1, base), G1(wi) <= 1,
   // D <= max D. Diffuse: with F_o fixed, f_d <= 1 - F_o / 2 and f_retro is increasing in F_i
   // and R_r <= 2 roughness, so f_retro <= 2 r (1 + 2 r F_o); cos_i <= 1. The bounds are added.
-  float max_f_cos(const BSDFContext& ctx, const Vec3& wo) const override {
+  float max_f_cos(const BSDFContext& ctx, const Vec3& wo) const override { return bound_f_cos(ctx, wo, distr_.max_D()); }
+  // As max_f_cos with D bounded beyond angle / 2 (Microfacet::max_D_beyond).
+  float max_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const override {
+    return bound_f_cos(ctx, wo, distr_.max_D_beyond(0.5f * angle));
+  }
+  float bound_f_cos(const BSDFContext& ctx, const Vec3& wo, float d_max) const {
     if (wo.z <= 0.f) return 0.f;
     const float bmax = base_->eval(ctx.uv).max_component();
     const float fmax = (1.f - metallic_) + metallic_ * std::max(1.f, bmax);
-    const float spec = fmax * distr_.max_D() * distr_.G1(wo, Vec3(0, 0, 1)) / (4.f * wo.z);
+    const float spec = fmax * d_max * distr_.G1(wo, Vec3(0, 0, 1)) / (4.f * wo.z);
     const float fo = schlick_weight(wo.z), r2 = 2.f * roughness_;
     const float diff = (1.f - metallic_) * bmax * kInvPi * ((1.f - 0.5f * fo) + r2 * (1.f + r2 * fo));
     return spec + diff;

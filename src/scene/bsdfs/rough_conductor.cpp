@@ -58,6 +58,12 @@ class RoughConductor final : public BSDF {
     if (wo.z <= 0.f) return 0.f;
     return spec_->eval(ctx.uv).max_component() * distr_.max_D() * distr_.G1(wo, Vec3(0, 0, 1)) / (4.f * wo.z);
   }
+  // The same with D bounded beyond angle / 2 (Microfacet::max_D_beyond).
+  float max_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const override {
+    if (wo.z <= 0.f) return 0.f;
+    return spec_->eval(ctx.uv).max_component() * distr_.max_D_beyond(0.5f * angle) * distr_.G1(wo, Vec3(0, 0, 1)) /
+           (4.f * wo.z);
+  }
   std::string to_string() const override {
     return fmt::format("RoughConductor[distribution={}, eta=({}, {}, {}), k=({}, {}, {}), specular_reflectance={}]",
                        distr_.to_string(), eta_.r, eta_.g, eta_.b, k_.r, k_.g, k_.b, spec_->to_string());

@@ -107,6 +107,15 @@ class RoughPlastic final : public BSDF {
     float diffuse = base(ctx).max_component() * kInvPi * inv_eta2_ * transmittance(wo.z);
     return glossy + diffuse;
   }
+  // The glossy part with D bounded beyond angle / 2 (Microfacet::max_D_beyond); the diffuse
+  // part as above.
+  float max_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const override {
+    if (wo.z <= 0.f) return 0.f;
+    float glossy =
+        spec_->eval(ctx.uv).max_component() * distr_.max_D_beyond(0.5f * angle) * distr_.G1(wo, Vec3(0, 0, 1)) / (4.f * wo.z);
+    float diffuse = base(ctx).max_component() * kInvPi * inv_eta2_ * transmittance(wo.z);
+    return glossy + diffuse;
+  }
   std::string to_string() const override {
     return fmt::format("RoughPlastic[distribution={}, eta={}, diffuse_reflectance={}, specular_reflectance={}, nonlinear={}]",
                        distr_.to_string(), eta_, diffuse_->to_string(), spec_->to_string(), nonlinear_);

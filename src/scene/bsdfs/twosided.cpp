@@ -42,6 +42,9 @@ class TwoSided final : public BSDF {
   float max_f_cos(const BSDFContext& ctx, const Vec3& wo) const override {
     return inner_->max_f_cos(ctx, wo.z < 0.f ? flip(wo) : wo);
   }
+  float max_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const override {
+    return inner_->max_f_cos_off_mirror(ctx, wo.z < 0.f ? flip(wo) : wo, angle);
+  }
   std::string to_string() const override { return fmt::format("TwoSided[{}]", inner_->to_string()); }
 
  private:
