@@ -187,11 +187,33 @@ TEST(Vsl, DensityRadiusIsTheKthNeighbourDistance) {
   VSLOptions o;
   o.k = 4;
   o.k_factor = 2.f;
+  o.max_radius = 0.f;  // uncapped
   VSLKernel vsl(o);
   vsl.prepare(s, set);
   std::vector<Vec3> first(pts.begin(), pts.begin() + 50);
   std::vector<float> d = kth_nearest_distances(first, 4);
   for (size_t i = 0; i < 50; ++i) EXPECT_FLOAT_EQ(vsl.radii()[i], 2.f * d[i]);
+  // The cap (a fraction of the scene radius) bounds the radii of sparse sets.
+  const float median_r = [&] {
+    std::vector<float> r(vsl.radii().begin(), vsl.radii().end());
+    std::nth_element(r.begin(), r.begin() + 25, r.end());
+    return r[25];
+  }();
+  Scene box = load_scene(std::string(MANYLIGHT_SHARED_DIR) + "/references/cornell-box/scene.xml");
+  box.build();
+  ASSERT_GT(box.bounding_radius(), 0.f);
+  o.max_radius = median_r / box.bounding_radius();
+  VSLKernel capped(o);
+  capped.prepare(box, set);
+  size_t hit = 0;
+  for (size_t i = 0; i < 50; ++i) {
+    EXPECT_NEAR(capped.radii()[i], std::min(2.f * d[i], o.max_radius * box.bounding_radius()), 1e-6f);
+    hit += capped.radii()[i] < vsl.radii()[i];
+  }
+  EXPECT_GT(hit, 10u);
+  VSLOptions bad;
+  bad.max_radius = -1.f;
+  EXPECT_THROW(VSLKernel{bad}, Error);
 }
 
 TEST(Vsl, IrReadsItsParameters) {

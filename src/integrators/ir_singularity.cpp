@@ -19,6 +19,7 @@ IRSingularity::IRSingularity(const ParamSet& p, bool bounded, const std::string&
     vsl_.k = p.get_int("vsl_k", vsl_.k);
     vsl_.k_factor = p.get_float("vsl_factor", vsl_.k_factor);
     vsl_.samples = p.get_int("vsl_samples", vsl_.samples);
+    vsl_.max_radius = p.get_float("vsl_max_radius", vsl_.max_radius);
     if (bounded)
       fail("{}: singularity 'vsl' replaces the G bound; remove 'clamp' / 'clamping'", p.origin("singularity"));
     VSLKernel check(vsl_);  // reports bad vsl_* values now rather than at render time

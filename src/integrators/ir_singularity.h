@@ -2,7 +2,7 @@
 // of the point kernel is handled.
 //   clamp (default)  the bounded point kernel G_b = min(G, b) (parameters clamp / clamping)
 //   vsl              virtual spherical lights (§5.4, kernel/vsl.h): vsl_radius (0: density
-//                    rule), vsl_k (10), vsl_factor (0.25), vsl_samples (4). Incompatible with a G
+//                    rule), vsl_k (10), vsl_factor (0.25), vsl_samples (4), vsl_max_radius (0.025 x the scene radius). Incompatible with a G
 //                    bound. With the lightcuts and stochastic evaluators the radii go into the
 //                    VPL records (attach_radii), where the light tree's sphere bounds read them.
 //   compensate       the bounded point kernel plus path-traced bias compensation (§5.1,

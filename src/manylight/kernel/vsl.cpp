@@ -92,6 +92,9 @@ VSLKernel::VSLKernel(const VSLOptions& o) : o_(o), point_(kInfinity, kInfinity) 
   if (o_.k < 1) fail("vsl: vsl_k must be at least 1, not {}", o_.k);
   if (!(o_.k_factor > 0.f) || std::isinf(o_.k_factor)) fail("vsl: vsl_factor must be positive, not {}", o_.k_factor);
   if (o_.samples < 1 || o_.samples > 4096) fail("vsl: vsl_samples must be in [1, 4096], not {}", o_.samples);
+  if (!(o_.max_radius >= 0.f) || std::isinf(o_.max_radius))
+    fail("vsl: vsl_max_radius must be a finite non-negative fraction of the scene radius (0: no cap), not {}",
+         o_.max_radius);
 }
 
 void VSLKernel::prepare(const Scene& scene, const VPLSet& vpls) {
@@ -121,8 +124,11 @@ void VSLKernel::prepare(const Scene& scene, const VPLSet& vpls) {
   // The density rule (Hašan et al. 2009: the radius follows the local VPL spacing, so the
   // blur shrinks as VPLs are added) for the surface VPLs without a radius of their own.
   std::vector<float> d = kth_nearest_distances(pts, o_.k);
+  // A scene with no extent (no geometry built: kernel tests) has nothing to cap against.
+  const float cap = o_.max_radius > 0.f && scene.bounding_radius() > 0.f ? o_.max_radius * scene.bounding_radius()
+                                                                         : kInfinity;
   for (size_t i = 0; i < pts.size(); ++i)
-    if (radii_[which[i]] == 0.f) radii_[which[i]] = o_.k_factor * d[i];
+    if (radii_[which[i]] == 0.f) radii_[which[i]] = std::min(o_.k_factor * d[i], cap);
 }
 
 KernelEval VSLKernel::eval(const Scene& scene, const Receiver& r, const VPL& vpl) const {
@@ -226,8 +232,9 @@ KernelEval VSLKernel::eval_sphere(const Scene& scene, const Receiver& r, const V
 
 std::string VSLKernel::to_string() const {
   if (o_.radius > 0.f) return fmt::format("virtual spherical lights (radius {}, {} cone samples)", o_.radius, o_.samples);
-  return fmt::format("virtual spherical lights (radius {} x distance to the {}th nearest VPL, {} cone samples)",
-                     o_.k_factor, o_.k, o_.samples);
+  return fmt::format("virtual spherical lights (radius {} x distance to the {}th nearest VPL, at most {} x the scene "
+                     "radius, {} cone samples)",
+                     o_.k_factor, o_.k, o_.max_radius, o_.samples);
 }
 
 }  // namespace ml

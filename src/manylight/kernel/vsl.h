@@ -17,6 +17,7 @@
 //
 // Radius: `radius` > 0 gives every VPL that radius; otherwise the radius of VPL j is
 // `k_factor` times the distance to its k-th nearest surface VPL (the paper's density rule),
+// at most `max_radius` times the scene's bounding radius,
 // computed in prepare() with a kd-tree over all surface VPLs (a VPL whose k-th neighbour
 // coincides with it gets radius 0: the point kernel). A VPL record's own `radius` field, when
 // > 0, wins.
@@ -38,6 +39,11 @@ struct VSLOptions {
   // 0.25; the Cornell box is within 1.5% at all three.
   float k_factor = 0.25f;
   int samples = 4;        // cone directions per matrix entry
+  // Cap on density-rule radii, a fraction of the scene's bounding radius (0: none). Sparse
+  // VPL sets give spheres wider than the scene's features, and the sphere's cone then
+  // over-counts: Sponza, 100 VPLs per pass, density rule uncapped: image mean 2.3x the point
+  // VPLs'; fixed radii 0.01 / 0.024 / 0.048 R: +0.2% / +5% / +76%.
+  float max_radius = 0.025f;
 };
 
 class VSLKernel final : public VPLKernel {
