@@ -18,6 +18,7 @@
 #include "manylight/evaluate/stochastic_lightcuts.h"
 #include "manylight/generate/random_walk.h"
 #include "manylight/kernel/point_vpl.h"
+#include "manylight/pixel_receiver.h"
 #include "render/stats.h"
 
 using namespace ml;
@@ -35,12 +36,8 @@ const std::vector<Receiver>& lc_receivers() {
     std::vector<Receiver> out;
     for (int y = 0; y < s.film.height; ++y)
       for (int x = 0; x < s.film.width; ++x) {
-        Ray ray = s.camera.generate_ray(Vec2(float(x) + 0.5f, float(y) + 0.5f), Vec2(0.5f, 0.5f));
-        SurfaceInteraction si;
-        if (!s.intersect(ray, si) || !si.bsdf->has_non_delta()) continue;
-        Receiver r{si, si.to_local(-ray.d), BSDFContext{si.uv, TransportMode::Radiance}};
-        prepare_receiver(r);
-        out.push_back(r);
+        Receiver r;
+        if (pixel_centre_receiver(s, x, y, r)) out.push_back(r);
       }
     return out;
   }();

@@ -7,6 +7,7 @@
 #include "io/loaders.h"
 #include "manylight/evaluate/reconstruction_cuts.h"
 #include "manylight/generate/random_walk.h"
+#include "manylight/pixel_receiver.h"
 #include "scene/bsdfs.h"
 #include "scene/lights.h"
 #include "scene/texture.h"
@@ -62,12 +63,8 @@ inline std::vector<Receiver> camera_receivers(const Scene& s) {
   std::vector<Receiver> out;
   for (int y = 0; y < s.film.height; ++y)
     for (int x = 0; x < s.film.width; ++x) {
-      Ray ray = s.camera.generate_ray(Vec2(float(x) + 0.5f, float(y) + 0.5f), Vec2(0.5f, 0.5f));
-      SurfaceInteraction si;
-      if (!s.intersect(ray, si) || !si.bsdf->has_non_delta()) continue;
-      Receiver r{si, si.to_local(-ray.d), BSDFContext{si.uv, TransportMode::Radiance}};
-      prepare_receiver(r);
-      out.push_back(r);
+      Receiver r;
+      if (pixel_centre_receiver(s, x, y, r)) out.push_back(r);
     }
   return out;
 }
@@ -81,13 +78,8 @@ inline ReceiverGrid camera_grid(const Scene& s) {
   g.valid.assign(g.receivers.size(), 0);
   for (int y = 0; y < g.height; ++y)
     for (int x = 0; x < g.width; ++x) {
-      Ray ray = s.camera.generate_ray(Vec2(float(x) + 0.5f, float(y) + 0.5f), Vec2(0.5f, 0.5f));
-      SurfaceInteraction si;
-      if (!s.intersect(ray, si) || !si.bsdf->has_non_delta()) continue;
-      Receiver& r = g.receivers[size_t(y) * size_t(g.width) + size_t(x)];
-      r = Receiver{si, si.to_local(-ray.d), BSDFContext{si.uv, TransportMode::Radiance}};
-      prepare_receiver(r);
-      g.valid[size_t(y) * size_t(g.width) + size_t(x)] = 1;
+      const size_t p = size_t(y) * size_t(g.width) + size_t(x);
+      g.valid[p] = pixel_centre_receiver(s, x, y, g.receivers[p]) ? 1 : 0;
     }
   return g;
 }

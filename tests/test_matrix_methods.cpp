@@ -17,6 +17,7 @@
 #include "manylight/evaluate/matrix_clustering.h"
 #include "manylight/evaluate/mrcs.h"
 #include "manylight/kernel/point_vpl.h"
+#include "manylight/pixel_receiver.h"
 #include "render/render_loop.h"
 
 using namespace ml;
@@ -32,14 +33,10 @@ ImageReceivers image_receivers(const Scene& s) {
   rec.height = s.film.height;
   for (int y = 0; y < s.film.height; ++y)
     for (int x = 0; x < s.film.width; ++x) {
-      Vec2 pos(float(x) + 0.5f, float(y) + 0.5f);
-      Ray ray = s.camera.generate_ray(pos, Vec2(0.5f, 0.5f));
-      SurfaceInteraction si;
-      if (!s.intersect(ray, si) || !si.bsdf->has_non_delta()) continue;
-      Receiver r{si, si.to_local(-ray.d), BSDFContext{si.uv, TransportMode::Radiance}};
-      prepare_receiver(r);
+      Receiver r;
+      if (!pixel_centre_receiver(s, x, y, r)) continue;
       rec.receivers.push_back(r);
-      rec.pixel.push_back(pos);
+      rec.pixel.push_back(Vec2(float(x) + 0.5f, float(y) + 0.5f));
     }
   return rec;
 }

@@ -65,6 +65,14 @@ Scene load(const std::string& path, const std::vector<std::string>& defines) {
   return load_scene(path, lo);
 }
 
+// --width / --height (> 0) override the scene's film; refuses films of more than 2^26 pixels.
+void apply_film_size(Scene& scene, int width, int height) {
+  if (width > 0) scene.film.width = width;
+  if (height > 0) scene.film.height = height;
+  if (int64_t(scene.film.width) * scene.film.height > (int64_t(1) << 26))
+    fail("film {}x{} is too large (at most 2^26 pixels)", scene.film.width, scene.film.height);
+}
+
 // Mitsuba integrator types -> our methods.
 std::string method_for_scene_integrator(const std::string& type, Warnings& w) {
   if (type == "vpl") return "ir";  // Mitsuba's instant radiosity integrator
@@ -101,10 +109,7 @@ int run_render(const RenderArgs& a) {
 
   Timer t_load;
   Scene scene = load(a.scene, a.defines);
-  if (a.width > 0) scene.film.width = a.width;
-  if (a.height > 0) scene.film.height = a.height;
-  if (int64_t(scene.film.width) * scene.film.height > (int64_t(1) << 26))
-    fail("film {}x{} is too large (at most 2^26 pixels)", scene.film.width, scene.film.height);
+  apply_film_size(scene, a.width, a.height);
   stats.add_seconds("load", t_load.seconds());
   Timer t_build;
   scene.build();
@@ -175,10 +180,7 @@ int run_info(const std::string& path, const std::vector<std::string>& defines) {
 int run_regions(const std::string& path, const std::vector<std::string>& defines, int width, int height,
                 float corner_radius, const std::string& output) {
   Scene scene = load(path, defines);
-  if (width > 0) scene.film.width = width;
-  if (height > 0) scene.film.height = height;
-  if (int64_t(scene.film.width) * scene.film.height > (int64_t(1) << 26))
-    fail("film {}x{} is too large (at most 2^26 pixels)", scene.film.width, scene.film.height);
+  apply_film_size(scene, width, height);
   scene.build();
   RegionOptions o;
   o.corner_radius = corner_radius;

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "core/error.h"
+#include "core/parallel.h"
 #include "integrators/direct_lighting.h"
 #include "manylight/evaluate/brute_force.h"
 #include "manylight/evaluate/importance_caching.h"
@@ -84,11 +85,6 @@ std::unique_ptr<VPLEvaluator> make_evaluator(const ParamSet& p, const char* def)
        p.origin("evaluator"), name);
 }
 
-void atomic_max(std::atomic<uint64_t>& a, uint64_t v) {
-  uint64_t cur = a.load(std::memory_order_relaxed);
-  while (cur < v && !a.compare_exchange_weak(cur, v, std::memory_order_relaxed)) {
-  }
-}
 }  // namespace
 
 InstantRadiosity::InstantRadiosity(const ParamSet& p, const IRMethod& method)

@@ -76,10 +76,11 @@ class InstantRadiosity final : public Integrator {
   float g_bound(const Scene& scene) const;
 
  private:
-  // Reconstruction cuts: every sample index of the pass shades the whole image's receivers
-  // together (instant_radiosity_rc.cpp).
+  // Per-receiver evaluators: each pixel sample shaded through li().
   void render_pass_pixels(const Scene& scene, const RenderOptions& opt, const VPLSet& set, int first_sample, int spp,
                           Film& film, RenderStats& stats, const ProgressFn& progress);
+  // Reconstruction cuts: every sample index of the pass shades the whole image's receivers
+  // together (instant_radiosity_rc.cpp).
   void render_pass_reconstruction(const Scene& scene, const RenderOptions& opt, const VPLSet& set, int first_sample,
                                   int spp, Film& film, RenderStats& stats, const ProgressFn& progress);
   // Whole-image evaluators (MRCS, LightSlice, importance caching): per sample index, every

@@ -23,6 +23,7 @@
 #include "integrators/instant_radiosity.h"
 #include "manylight/compensate/local_vpls.h"
 #include "manylight/compensate/screen_space.h"
+#include "render/image_sample_sums.h"
 #include "render/pixel_loop.h"
 
 namespace ml {
@@ -75,8 +76,8 @@ void InstantRadiosity::render_pass_local_compensation(const Scene& scene, const 
   std::vector<Receiver> receivers(n);
   std::vector<const Receiver*> rec_ptr(n);
   std::vector<ScreenPoint> points(n);
-  std::vector<RGB> L(n), beta(n), vpl_light(n), sum(n);
-  std::vector<uint32_t> valid_samples(n, 0);
+  std::vector<RGB> L(n), beta(n), vpl_light(n);
+  ImageSampleSums sums(w, h);
   std::atomic<double> bounded{0}, unbounded{0};
   std::atomic<uint64_t> n_receivers{0}, eval_rays{0}, cut{0};
   std::atomic<uint64_t> max_cut{0};
@@ -167,9 +168,7 @@ void InstantRadiosity::render_pass_local_compensation(const Scene& scene, const 
       n_receivers.fetch_add(nr, std::memory_order_relaxed);
       eval_rays.fetch_add(er, std::memory_order_relaxed);
       cut.fetch_add(cs, std::memory_order_relaxed);
-      uint64_t cur = max_cut.load();
-      while (cur < mc && !max_cut.compare_exchange_weak(cur, mc)) {
-      }
+      atomic_max(max_cut, mc);
     });
 
     Timer t_comp;
@@ -201,22 +200,12 @@ void InstantRadiosity::render_pass_local_compensation(const Scene& scene, const 
     for (size_t p = 0; p < n; ++p) {
       RGB sample = L[p];
       if (rec_ptr[p]) sample += beta[p] * (vpl_light[p] + comp[p]);
-      ++lc.samples;
-      if (Film::is_valid_sample(sample)) {
-        sum[p] += sample;
-        ++valid_samples[p];
-      } else {
-        ++lc.rejected;
-      }
+      sums.add(p, sample, lc);
     }
     lc.flush(stats);
     if (progress) progress(double(s - first_sample + 1) / double(spp));
   }
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      const size_t p = size_t(y) * size_t(w) + size_t(x);
-      film.add_sum(x, y, sum[p], valid_samples[p]);
-    }
+  sums.add_to(film);
   // render_pass() books the whole call as "shading": move the compensation's share out of it.
   stats.add_seconds("compensation", comp_seconds);
   stats.add_seconds("shading", -comp_seconds);

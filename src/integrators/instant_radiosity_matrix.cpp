@@ -10,6 +10,7 @@
 
 #include "core/parallel.h"
 #include "integrators/instant_radiosity.h"
+#include "render/image_sample_sums.h"
 #include "render/pixel_loop.h"
 
 namespace ml {
@@ -22,8 +23,9 @@ void InstantRadiosity::render_pass_matrix(const Scene& scene, const RenderOption
   std::vector<Receiver> receivers(n);
   std::vector<Vec2> film_pos(n);
   std::vector<uint8_t> valid(n, 0);
-  std::vector<RGB> L(n), beta(n), sum(n), vpl_light;
-  std::vector<uint32_t> valid_samples(n, 0), slot;
+  std::vector<RGB> L(n), beta(n), vpl_light;
+  std::vector<uint32_t> slot;
+  ImageSampleSums sums(w, h);
   ShadeCounts counts;
   for (int s = first_sample; s < first_sample + spp; ++s) {
     parallel_for(size_t(h), 1, [&](size_t y0, size_t y1) {
@@ -65,23 +67,11 @@ void InstantRadiosity::render_pass_matrix(const Scene& scene, const RenderOption
     std::vector<RGB> sample = L;
     for (size_t k = 0; k < slot.size(); ++k) sample[slot[k]] += beta[slot[k]] * vpl_light[k];
     LocalCounts lc;
-    for (size_t p = 0; p < n; ++p) {
-      ++lc.samples;
-      if (Film::is_valid_sample(sample[p])) {
-        sum[p] += sample[p];
-        ++valid_samples[p];
-      } else {
-        ++lc.rejected;
-      }
-    }
+    for (size_t p = 0; p < n; ++p) sums.add(p, sample[p], lc);
     lc.flush(stats);
     if (progress) progress(double(s - first_sample + 1) / double(spp));
   }
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      const size_t p = size_t(y) * size_t(w) + size_t(x);
-      film.add_sum(x, y, sum[p], valid_samples[p]);
-    }
+  sums.add_to(film);
   // The same figures as the per-pixel loop (bounding shares not weighted by the camera path's
   // throughput, as with reconstruction cuts: exact for receivers seen directly).
   stats.shadow_rays += counts.shadow_rays;

@@ -10,6 +10,7 @@
 #include "integrators/instant_radiosity.h"
 #include "manylight/evaluate/lightcuts.h"
 #include "manylight/evaluate/reconstruction_cuts.h"
+#include "render/image_sample_sums.h"
 #include "render/pixel_loop.h"
 
 namespace ml {
@@ -28,8 +29,8 @@ void InstantRadiosity::render_pass_reconstruction(const Scene& scene, const Rend
   grid.height = h;
   grid.receivers.resize(n);
   grid.valid.assign(n, 0);
-  std::vector<RGB> L(n), beta(n), sum(n);
-  std::vector<uint32_t> valid_samples(n, 0);
+  std::vector<RGB> L(n), beta(n);
+  ImageSampleSums sums(w, h);
   ReconstructionCounts rcounts;
   for (int s = first_sample; s < first_sample + spp; ++s) {
     parallel_for(size_t(h), 1, [&](size_t y0, size_t y1) {
@@ -50,23 +51,12 @@ void InstantRadiosity::render_pass_reconstruction(const Scene& scene, const Rend
     std::vector<RGB> vpl_light = rc.shade(scene, grid, set, *kernel_, rcounts);
     LocalCounts counts;
     for (size_t p = 0; p < n; ++p) {
-      RGB v = grid.valid[p] ? L[p] + beta[p] * vpl_light[p] : L[p];
-      ++counts.samples;
-      if (Film::is_valid_sample(v)) {
-        sum[p] += v;
-        ++valid_samples[p];
-      } else {
-        ++counts.rejected;
-      }
+      sums.add(p, grid.valid[p] ? L[p] + beta[p] * vpl_light[p] : L[p], counts);
     }
     counts.flush(stats);
     if (progress) progress(double(s - first_sample + 1) / double(spp));
   }
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      const size_t p = size_t(y) * size_t(w) + size_t(x);
-      film.add_sum(x, y, sum[p], valid_samples[p]);
-    }
+  sums.add_to(film);
 
   // The same figures as the per-pixel loop (bounding shares are not weighted by the camera
   // path's throughput here: exact for receivers seen directly).

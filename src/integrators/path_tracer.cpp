@@ -1,7 +1,5 @@
 #include "integrators/path_tracer.h"
 
-#include "integrators/direct_lighting.h"
-
 #include <fmt/format.h>
 
 #include "core/error.h"

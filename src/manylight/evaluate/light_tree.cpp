@@ -163,6 +163,13 @@ float cone_cos_of_box(const AABB& nb) {
   return m;
 }
 
+// MirrorCone::cos_limit for a cone of mirror directions.
+float mirror_cos_limit(float cos_half) {
+  if (!(cos_half > -1.f)) return -2.f;
+  const float theta = std::acos(std::clamp(cos_half, -1.f, 1.f)) + kMirrorAngle;
+  return theta >= kPi ? -2.f : std::cos(theta);
+}
+
 float diag2(const AABB& b) { return b.valid() ? length_squared(b.extent()) : 0.f; }
 
 }  // namespace
@@ -201,6 +208,7 @@ struct LightTree::Builder {
         m.axis = l.mirror;
         m.cos_half = 1.f;
         m.weight_off = l.intensity_off.luminance();
+        m.cos_limit = mirror_cos_limit(m.cos_half);
       }
     }
   }
@@ -330,7 +338,7 @@ struct LightTree::Builder {
     if (!t.mirror_.empty()) {
       const MirrorCone &a = t.mirror_[l], &b = t.mirror_[r];
       Cone u = cone_union(Cone{a.axis, a.cos_half}, Cone{b.axis, b.cos_half});
-      t.mirror_[node] = MirrorCone{u.axis, u.cos_half, a.weight_off + b.weight_off};
+      t.mirror_[node] = MirrorCone{u.axis, u.cos_half, a.weight_off + b.weight_off, mirror_cos_limit(u.cos_half)};
     }
   }
 };

@@ -135,11 +135,14 @@ class LightTree {
   bool has_radii() const { return !rmax_.empty(); }
   // Omni nodes of glossy VPLs: a cone holding every light's mirror direction (cos_half -1:
   // none, e.g. a point light is below) and the summed luminance of their off-mirror
-  // intensities. Stored only when some light has a mirror direction.
+  // intensities. Stored only when some light has a mirror direction. cos_limit: the cosine of
+  // the cone's half-angle plus kMirrorAngle (receivers beyond it get weight_off), or -2 where
+  // that angle reaches pi or there is no cone.
   struct MirrorCone {
     Vec3 axis;
     float cos_half = -1.f;
     float weight_off = 0.f;
+    float cos_limit = -2.f;
   };
   bool has_mirror_cones() const { return !mirror_.empty(); }
   const MirrorCone& mirror_cone(uint32_t i) const { return mirror_[i]; }

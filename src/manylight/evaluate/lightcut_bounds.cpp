@@ -8,22 +8,6 @@
 
 namespace ml {
 
-namespace {
-
-// Slack against rounding (see the header): added to cosines, taken off squared distances,
-// and a relative widening of the final bound (intensity sums in float, the kernel's own
-// rounding).
-constexpr float kCosSlack = 1e-4f;
-constexpr float kDist2Slack = 1.f - 1e-5f;
-constexpr float kBoundSlack = 1.f + 1e-4f;
-
-float widen_cos(float c) {
-  if (c <= -kCosSlack) return c;
-  return std::min(1.f, c + kCosSlack);
-}
-
-}  // namespace
-
 float max_cos_to_box(const Vec3& axis, const Vec3& lo, const Vec3& hi) {
   return max_cos_to_box(Frame::from_normal(axis), lo, hi);
 }
@@ -136,12 +120,8 @@ float geometric_bound(const LightTree& tree, uint32_t node, const Vec3& x, float
   float cos_bound = 1.f;
   const float cos_half = tree.cos_half(node);
   if (cos_half > -1.f) {
-    float c = std::clamp(max_cos_to_box(tree.axis(node), x - hi - Vec3(rmax), x - lo + Vec3(rmax)), -1.f, 1.f);
-    if (c < cos_half) {
-      float s = std::sqrt(std::max(0.f, 1.f - c * c)), sh = std::sqrt(std::max(0.f, 1.f - cos_half * cos_half));
-      cos_bound = c * cos_half + s * sh;  // cos(θ_min - θ_cone), θ_min > θ_cone
-    }
-    cos_bound = std::max(0.f, widen_cos(cos_bound));
+    const float c = max_cos_to_box(tree.axis(node), x - hi - Vec3(rmax), x - lo + Vec3(rmax));
+    cos_bound = std::max(0.f, widen_cos(widen_by_cone(c, cos_half)));
   }
   if (cos_bound == 0.f) return 0.f;
   if (k == LightTreeKind::Omni) return inv_d2;
@@ -157,12 +137,10 @@ float glossy_weight(const LightTree& tree, uint32_t node, const Vec3& x, bool sp
   const float w = tree.weight(node);
   if (tree.kind(node) != LightTreeKind::Omni || !tree.has_mirror_cones()) return w;
   const LightTree::MirrorCone& m = tree.mirror_cone(node);
-  if (!(m.cos_half > -1.f)) return w;
-  const float theta = std::acos(std::clamp(m.cos_half, -1.f, 1.f)) + kMirrorAngle;
-  if (theta >= kPi) return w;
+  if (!(m.cos_limit >= -1.f)) return w;
   const Vec3 r(spheres ? tree.radius_max(node) : 0.f);
   const float c = max_cos_to_box(m.axis, x - tree.hi(node) - r, x - tree.lo(node) + r);
-  return widen_cos(c) <= std::cos(theta) ? std::min(w, m.weight_off) : w;
+  return widen_cos(c) <= m.cos_limit ? std::min(w, m.weight_off) : w;
 }
 
 float bound_impl(const ReceiverBounds& rb, const LightTree& tree, uint32_t node, bool importance) {

@@ -33,6 +33,8 @@
 // Every bound is widened by a few ulps worth of slack so that float rounding in the box, cone
 // and kernel arithmetic never makes it smaller than the true value (tests sample that).
 #pragma once
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 
 #include "manylight/evaluate/light_tree.h"
@@ -40,6 +42,23 @@
 #include "manylight/receiver.h"
 
 namespace ml {
+
+// Slack against float rounding (see the file comment): added to cosines, taken off squared
+// distances, and a relative widening of final bounds. Shared with multidimensional_lightcuts.
+inline constexpr float kCosSlack = 1e-4f;
+inline constexpr float kDist2Slack = 1.f - 1e-5f;
+inline constexpr float kBoundSlack = 1.f + 1e-4f;
+inline float widen_cos(float c) { return c <= -kCosSlack ? c : std::min(1.f, c + kCosSlack); }
+// cos(max(0, θ - β)) for cos θ = c and cos β = cos_half: the largest cosine between a
+// direction at angle θ from an axis and any direction of a cone of half-angle β around it
+// (1 for cos_half <= -1: the cone is the sphere).
+inline float widen_by_cone(float c, float cos_half) {
+  if (cos_half <= -1.f) return 1.f;
+  c = std::clamp(c, -1.f, 1.f);
+  if (c >= cos_half) return 1.f;
+  float s = std::sqrt(std::max(0.f, 1.f - c * c)), sh = std::sqrt(std::max(0.f, 1.f - cos_half * cos_half));
+  return c * cos_half + s * sh;
+}
 
 // Largest dot(axis, v) / |v| over the nonzero v in the box [lo, hi] (conservative: the box is
 // rotated into axis's frame and re-boxed); 1 when the box holds the origin.

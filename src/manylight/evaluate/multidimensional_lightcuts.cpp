@@ -15,27 +15,7 @@ namespace ml {
 
 namespace {
 
-// Slack against float rounding, as lightcut_bounds.cpp: on cosines, squared distances and the
-// final bound.
-constexpr float kCosSlack = 1e-4f;
-constexpr float kDist2Slack = 1.f - 1e-5f;
-constexpr float kBoundSlack = 1.f + 1e-4f;
 constexpr uint32_t kNoNode = ~0u;
-
-float widen_cos(float c) {
-  if (c <= -kCosSlack) return c;
-  return std::min(1.f, c + kCosSlack);
-}
-
-// cos(max(0, θ - β)) for cos θ = c and cos β = cos_half: the largest cosine between a
-// direction at angle θ from an axis and any direction of a cone of half-angle β around it.
-float widen_by_cone(float c, float cos_half) {
-  if (cos_half <= -1.f) return 1.f;
-  c = std::clamp(c, -1.f, 1.f);
-  if (c >= cos_half) return 1.f;
-  float s = std::sqrt(std::max(0.f, 1.f - c * c)), sh = std::sqrt(std::max(0.f, 1.f - cos_half * cos_half));
-  return c * cos_half + s * sh;
-}
 
 // What the bounds need of one receiver sample.
 struct GatherPoint {
