@@ -17,6 +17,10 @@ and prints one row per configuration with the median time and the median relMSE:
 With --also-against LABEL=IMAGE (repeatable) each image is compared with IMAGE too, in a
 column "relMSE vs LABEL" (e.g. brute force over the same VPLs besides the path tracer).
 
+With --stat KEY (repeatable) the table gains a column with the median of that figure from
+the stats JSON: a method value (e.g. avg_cut_size, shadow_rays_per_receiver), a stage time
+(e.g. shading, in seconds) or a top-level count (e.g. shadow_rays); "n/a" where a run has none.
+
 With --regions REGIONS.exr (`manylight regions`), compare also measures the corner and glossy
 pixels (`compare --regions`) and the table gains the columns "relMSE corners" and
 "relMSE glossy" (medians too).
@@ -72,6 +76,8 @@ def parse_args(argv):
     p.add_argument("--output", metavar="FILE.md", help="also write the table to this file")
     p.add_argument("--also-against", action="append", default=[], metavar="LABEL=IMAGE",
                    help="also compare with IMAGE, in a column 'relMSE vs LABEL' (repeatable)")
+    p.add_argument("--stat", action="append", default=[], metavar="KEY",
+                   help="add a column with this figure from the stats JSON (repeatable)")
     p.add_argument("--regions", metavar="REGIONS.exr",
                    help="masks from `manylight regions`: add corner and glossy relMSE columns")
     args = p.parse_args(argv)
@@ -180,6 +186,20 @@ def stats_seconds(path, wall):
     return wall, False
 
 
+def stats_figure(path, key):
+    """values[key], seconds[key] or the top-level key of the stats JSON; None when absent."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            data = json.load(f)
+    except (OSError, ValueError):
+        return None
+    for where in (data.get("values", {}), data.get("seconds", {}), data):
+        value = where.get(key) if isinstance(where, dict) else None
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            return float(value)
+    return None
+
+
 def parse_float(regex, text, what):
     m = regex.search(text)
     if not m:
@@ -194,6 +214,7 @@ def bench_config(args, index, label, extra, workdir):
     times, errors, fallback = [], [], False
     region_errors = {k: [] for k in REGION_RES}
     extra_errors = {}
+    figures = {k: [] for k in args.stat}
     for r in range(args.repeat):
         base = Path(workdir) / f"{slug(index, label)}-{r}"
         image, stats = str(base) + ".exr", str(base) + ".json"
@@ -204,6 +225,10 @@ def bench_config(args, index, label, extra, workdir):
         seconds, from_json = stats_seconds(stats, wall)
         fallback |= not from_json
         times.append(seconds)
+        for k in args.stat:
+            value = stats_figure(stats, k)
+            if value is not None:
+                figures[k].append(value)
         compare = [args.bin, "compare", image, args.reference]
         if args.regions:
             compare += ["--regions", args.regions]
@@ -220,7 +245,8 @@ def bench_config(args, index, label, extra, workdir):
             extra_errors.setdefault(label, []).append(parse_float(RELMSE_RE, proc.stdout, "relmse="))
     regions = {k: statistics.median(v) for k, v in region_errors.items() if v}
     extra = [statistics.median(extra_errors[label]) for label, _ in args.extra_refs]
-    return statistics.median(times), statistics.median(errors), fallback, regions, extra
+    stats = [statistics.median(figures[k]) if figures[k] else None for k in args.stat]
+    return statistics.median(times), statistics.median(errors), fallback, regions, extra, stats
 
 
 def md_cell(text):
@@ -238,20 +264,23 @@ def main(argv):
             command = "`" + md_cell(shlex.join(["manylight", "render", args.scene] + extra)) + "`"
             print(f"[{i + 1}/{len(args.configs_list)}] {label} ...", file=sys.stderr, flush=True)
             try:
-                seconds, relmse, fallback, regions, extra_rel = bench_config(args, i, label, extra, workdir)
+                seconds, relmse, fallback, regions, extra_rel, figures = bench_config(args, i, label, extra, workdir)
                 if fallback:
                     print(f"  {label}: no total_seconds in the stats JSON; wall clock used", file=sys.stderr)
                 row = [label, command, f"{seconds:.3f}" + ("*" if fallback else ""), f"{relmse:.3e}"]
                 row += ["n/a" if regions[k] != regions[k] else f"{regions[k]:.3e}" for k in REGION_RES if k in regions]
                 row += [f"{v:.3e}" for v in extra_rel]
+                row += ["n/a" if v is None else f"{v:.4g}" for v in figures]
                 rows.append(row)
             except BenchError as e:
                 failed = True
                 print(f"  {label}: failed: {e}", file=sys.stderr)
-                rows.append([label, command] + ["failed"] * ((4 if args.regions else 2) + len(args.extra_refs)))
+                rows.append([label, command] +
+                            ["failed"] * ((4 if args.regions else 2) + len(args.extra_refs) + len(args.stat)))
 
     header = ["config", "command", "time (s)", "relMSE"] + (["relMSE corners", "relMSE glossy"] if args.regions else [])
     header += [f"relMSE vs {label}" for label, _ in args.extra_refs]
+    header += [md_cell(k) for k in args.stat]
     lines = ["| " + " | ".join(header) + " |", "|---|---|" + "---:|" * (len(header) - 2)]
     lines += ["| " + md_cell(r[0]) + " | " + " | ".join(r[1:]) + " |" for r in rows]
     note = f"Scene `{md_cell(args.scene)}`, reference `{md_cell(args.reference)}`; median of {args.repeat} run(s)."

@@ -68,6 +68,7 @@ TEST(LightTree, NodesBoundTheirChildrenAndLeavesAreAllLights) {
   size_t leaves = 0;
   std::vector<std::vector<uint32_t>> below = leaves_below(t);
   for (uint32_t i = 0; i < t.node_count(); ++i) {
+    EXPECT_EQ(t.subtree_end(i), i + 2 * below[i].size() - 1) << "node " << i;  // [i, end) is the subtree
     if (t.is_leaf(i)) {
       ++leaves;
       ++seen[t.rep(i)];

@@ -75,16 +75,59 @@ TEST(LightcutsReconstruction, FewerShadowRaysSameImage) {
   const double rc_rays = double(counts.reconstructed.shadow_rays) / double(counts.reconstructed_count);
   const double all_rays = double(counts.samples.shadow_rays + counts.reconstructed.shadow_rays) /
                           double(counts.sample_count + counts.reconstructed_count);
+  const double sample_cut = double(counts.samples.cut_size) / double(counts.sample_count);
+  const double rc_cut = double(counts.reconstructed.cut_size) / double(counts.reconstructed_count);
+  const double discarded = double(counts.reconstructed.discarded_clusters) / double(counts.reconstructed_count);
   std::printf("[ reconstruction cuts ] %zu samples, %zu reconstructed pixels: shadow rays per pixel %.1f (Lightcuts) -> "
-              "%.1f (samples %.1f, reconstructed %.1f); mean difference %.4f, worst %.3f, %zu pixels above 5%%\n",
-              counts.sample_count, counts.reconstructed_count, lc_rays, all_rays, sample_rays, rc_rays, diff / total,
-              worst, over_5);
+              "%.1f (samples %.1f, reconstructed %.1f); cut %.1f (samples) / %.1f (reconstructed, %.1f clusters "
+              "discarded); mean difference %.4f, worst %.3f, %zu pixels above 5%%\n",
+              counts.sample_count, counts.reconstructed_count, lc_rays, all_rays, sample_rays, rc_rays, sample_cut,
+              rc_cut, discarded, diff / total, worst, over_5);
   EXPECT_GT(counts.sample_count, 81u);  // the 9x9 grid, and more at the edges of walls and boxes
   EXPECT_LT(counts.sample_count, img.size() * 45 / 100);
   EXPECT_LT(rc_rays, 0.3 * sample_rays);
   EXPECT_LT(all_rays, 0.7 * lc_rays);
   EXPECT_LT(diff / total, 0.01);
   EXPECT_LT(double(over_5), 0.02 * double(counts.reconstructed_count));
+}
+
+TEST(LightcutsReconstruction, ClustersOccludedAtEveryCornerAreDiscardedInSponza) {
+  // Walter et al. §5: a cluster that all four corner samples saw occluded is dropped whole,
+  // so under Sponza's arcades (most of the light is behind stone) the reconstructed pixels'
+  // cuts are far smaller than the samples', while the image stays Lightcuts'.
+  Scene s = load_scene(std::string(MANYLIGHT_SHARED_DIR) + "/scenes/sponza-dabrovic/scene.xml");
+  s.film.width = 96;
+  s.film.height = 54;
+  s.build();
+  VPLSet set = make_vpls(s, 20000, 4);
+  PointVPLKernel kernel(kInfinity, kInfinity);
+  kernel.prepare(s, set);
+  LightcutsEvaluator lc(LightcutsOptions{});
+  lc.prepare(s, set);
+  ReceiverGrid g = camera_grid(s);
+  ReconstructionCuts rc(lc, ReconstructionOptions{});
+  ReconstructionCounts counts;
+  std::vector<RGB> img = rc.shade(s, g, set, kernel, counts);
+  EvalScratch scratch;
+  ShadeCounts lc_counts;
+  double diff = 0, total = 0;
+  for (size_t p = 0; p < img.size(); ++p) {
+    if (!g.valid[p]) continue;
+    double ref = lc.shade(s, g.receivers[p], set, kernel, scratch, lc_counts).luminance();
+    diff += std::abs(img[p].luminance() - ref);
+    total += ref;
+  }
+  ASSERT_GT(counts.reconstructed_count, 0u);
+  const double sample_cut = double(counts.samples.cut_size) / double(counts.sample_count);
+  const double rc_cut = double(counts.reconstructed.cut_size) / double(counts.reconstructed_count);
+  const double discarded = double(counts.reconstructed.discarded_clusters) / double(counts.reconstructed_count);
+  std::printf("[ reconstruction cuts ] Sponza 96x54, 2x10^4 VPLs: %zu samples, %zu reconstructed; cut %.1f (samples) / "
+              "%.1f (reconstructed), %.1f clusters discarded per pixel; mean difference to Lightcuts %.4f\n",
+              counts.sample_count, counts.reconstructed_count, sample_cut, rc_cut, discarded, diff / total);
+  EXPECT_LT(rc_cut, 0.6 * sample_cut);
+  EXPECT_GT(discarded, 10.0);
+  EXPECT_EQ(counts.samples.discarded_clusters, 0u);  // samples run plain Lightcuts
+  EXPECT_LT(diff / total, 0.02);
 }
 
 TEST(LightcutsReconstruction, BadOptionsAreErrors) {

@@ -108,7 +108,7 @@ class InstantRadiosity final : public Integrator {
   double bounded_sum_ = 0, unbounded_sum_ = 0;
   uint64_t receivers_sum_ = 0, eval_rays_sum_ = 0, cut_sum_ = 0, max_cut_ = 0;
   int reconstruction_ = 0;  // spacing of the reconstruction-cut samples; 0: off
-  uint64_t rc_samples_ = 0, rc_pixels_ = 0;
+  uint64_t rc_samples_ = 0, rc_pixels_ = 0, rc_discarded_ = 0;
 };
 
 std::unique_ptr<Integrator> create_instant_radiosity(const ParamSet& params);

@@ -70,9 +70,13 @@ void InstantRadiosity::render_pass_reconstruction(const Scene& scene, const Rend
     bounded_sum_ += c->bounded_luminance;
     unbounded_sum_ += c->unbounded_luminance;
   }
+  rc_discarded_ += rcounts.reconstructed.discarded_clusters;
   rc_samples_ += rcounts.sample_count;
   rc_pixels_ += rcounts.sample_count + rcounts.reconstructed_count;
   stats.values["reconstruction_sample_fraction"] = rc_pixels_ ? double(rc_samples_) / double(rc_pixels_) : 0.0;
+  const uint64_t reconstructed = rc_pixels_ - rc_samples_;
+  stats.values["reconstruction_discarded_per_pixel"] =
+      reconstructed ? double(rc_discarded_) / double(reconstructed) : 0.0;
 }
 
 }  // namespace ml

@@ -18,6 +18,8 @@ struct ShadeCounts {
   // largest cut. `receivers` is counted by the caller of shade() (one per call).
   uint64_t cut_size = 0;
   uint64_t max_cut_size = 0;
+  // Reconstruction cuts: clusters discarded because every nearby sample saw them occluded.
+  uint64_t discarded_clusters = 0;
   uint64_t receivers = 0;
 };
 

@@ -198,6 +198,7 @@ struct LightTree::Builder {
     t.nodes_[node].weight = t.nodes_[node].rep_weight = l.intensity.luminance();
     t.nodes_[node].rep = l.vpl;
     t.nodes_[node].right = kNone;
+    t.nodes_[node].end = node + 1;
     t.nodes_[node].kind = uint8_t(l.kind);
     t.nodes_[node].min_depth = uint8_t(std::min<uint32_t>(l.depth, 255));
     if (!t.rmax_.empty()) t.rmin_[node] = t.rmax_[node] = l.radius;
@@ -329,6 +330,7 @@ struct LightTree::Builder {
     t.nodes_[node].rep_weight = take_left ? t.nodes_[l].rep_weight : t.nodes_[r].rep_weight;
     t.nodes_[node].leaf = 0;
     t.nodes_[node].right = r;
+    t.nodes_[node].end = t.nodes_[r].end;
     t.nodes_[node].kind = t.nodes_[l].kind;
     t.nodes_[node].min_depth = std::min(t.nodes_[l].min_depth, t.nodes_[r].min_depth);
     if (!t.rmax_.empty()) {

@@ -107,10 +107,7 @@ class LightTree {
 
   bool is_leaf(uint32_t i) const { return nodes_[i].leaf != 0; }
   // One past the last node of i's subtree: the subtree is the index range [i, subtree_end(i)).
-  uint32_t subtree_end(uint32_t i) const {
-    while (!nodes_[i].leaf) i = nodes_[i].right;
-    return i + 1;
-  }
+  uint32_t subtree_end(uint32_t i) const { return nodes_[i].end; }
   uint32_t left(uint32_t i) const { return nodes_[i].leaf ? kNone : i + 1; }
   uint32_t right(uint32_t i) const { return nodes_[i].right; }
   // VPL index of the representative (for a leaf: its one light).
@@ -174,6 +171,7 @@ class LightTree {
     uint32_t right = kNone;
     float rep_weight = 0;
     uint8_t kind = 0, min_depth = 0, leaf = 1;
+    uint32_t end = 0;  // one past the subtree's last node (reconstruction cuts' range queries)
   };
   static_assert(sizeof(Node) == 64);
   std::vector<Node> nodes_;

@@ -76,7 +76,7 @@ RGB LightcutsEvaluator::shade_cut(const Scene& scene, const Receiver& r, const V
     fail("virtual spherical lights: the light tree has no radii; copy the kernel's radii into the VPLs before "
          "prepare() (IRSingularity::attach_radii)");
   double sum[3] = {0, 0, 0}, bounded = 0, unbounded = 0;
-  uint64_t cut = 0, rays = 0;
+  uint64_t cut = 0, rays = 0, discarded = 0;
 
   // `lum` and `unb`: the luminance of what is added, bounded and unbounded (statistics only).
   auto add = [&](const RGB& c, float lum, float unb, double sign) {
@@ -88,13 +88,13 @@ RGB LightcutsEvaluator::shade_cut(const Scene& scene, const Receiver& r, const V
   };
   // Value of VPL j (representative of `node`) at the receiver if visible: one shadow ray when
   // the kernel is not zero, unless the hint knows the visibility.
-  auto visible = [&](uint32_t node, uint32_t j, RGB& value, float& unb, int8_t& vis) {
+  // `h`: what the hint said of the node (1 visible, -1 nothing).
+  auto visible = [&](uint32_t j, int h, RGB& value, float& unb, int8_t& vis) {
     value = RGB(0.f);
     unb = 0.f;
     vis = -1;
     KernelEval e = kernel.eval_index(scene, r, vpls, j);
     if (!e.valid()) return;
-    int h = hint ? hint->visibility(node) : -1;
     if (h < 0) {
       ++rays;
       h = scene.occluded(e.shadow) ? 0 : 1;
@@ -110,6 +110,13 @@ RGB LightcutsEvaluator::shade_cut(const Scene& scene, const Receiver& r, const V
     const bool leaf = tree_.is_leaf(node);
     const float bound = leaf ? 0.f : cluster_bound(rb, tree_, node);
     if (!leaf && !(bound > 0.f)) return;  // culled: contributes nothing
+    // Reconstruction cuts (Walter et al. §5): a cluster that every nearby sample saw occluded,
+    // at its resolution, is discarded whole, neither shaded nor refined.
+    const int h = hint ? hint->visibility(node) : -1;
+    if (h == 0) {
+      ++discarded;
+      return;
+    }
     ++cut;
     RGB value;
     float unb;
@@ -119,7 +126,7 @@ RGB LightcutsEvaluator::shade_cut(const Scene& scene, const Receiver& r, const V
       unb = parent->rep_unbounded;
       vis = parent->rep_visibility;
     } else {
-      visible(node, rep, value, unb, vis);
+      visible(rep, h, value, unb, vis);
     }
     if (leaf) {  // exact
       add(value, value.luminance(), unb, 1.0);
@@ -167,6 +174,7 @@ RGB LightcutsEvaluator::shade_cut(const Scene& scene, const Receiver& r, const V
   }
   counts.shadow_rays += rays;
   counts.cut_size += cut;
+  counts.discarded_clusters += discarded;
   counts.max_cut_size = std::max(counts.max_cut_size, cut);
   counts.bounded_luminance += std::max(0.0, bounded);
   counts.unbounded_luminance += std::max(0.0, unbounded);

@@ -16,46 +16,57 @@ struct Block {
   int x0, y0, x1, y1;  // inclusive corners
 };
 
-// A sample's final cut, sorted by node, with prefix counts of visible and occluded records so
-// that the votes inside a subtree (a node range) take two binary searches.
-struct SampleCut {
-  std::vector<uint32_t> nodes;
-  std::vector<int8_t> visibility;
-  std::vector<uint32_t> visible, occluded;  // prefix counts, nodes.size() + 1 entries
-
-  explicit SampleCut(const CutResult& r) {
-    nodes.reserve(r.cut.size());
-    visible.assign(1, 0);
-    occluded.assign(1, 0);
-    for (const CutRecord& c : r.cut) {
-      nodes.push_back(c.node);
-      visibility.push_back(c.visibility);
-      visible.push_back(visible.back() + (c.visibility == 1));
-      occluded.push_back(occluded.back() + (c.visibility == 0));
-    }
-  }
-};
-
-class CornerHint final : public VisibilityHint {
+// The four corner samples' final cuts of one block, merged into one list sorted by node, with
+// prefix counts per corner, so that what the corners say about a subtree (a node range) takes
+// one binary search instead of eight (the queries were a quarter of a reconstructed pixel's
+// time). Built once per block and shared by the block's pixels.
+class BlockHint final : public VisibilityHint {
  public:
-  CornerHint(const LightTree& tree, const std::array<const SampleCut*, 4>& corners) : tree_(tree), corners_(corners) {}
+  BlockHint(const LightTree& tree, const std::array<const std::vector<CutRecord>*, 4>& corners) : tree_(tree) {
+    size_t n = 0;
+    for (const auto* c : corners) n += c->size();
+    entries_.reserve(n);
+    for (uint8_t k = 0; k < 4; ++k)
+      for (const CutRecord& r : *corners[k]) entries_.push_back(Entry{r.node, k, r.visibility});
+    std::sort(entries_.begin(), entries_.end(), [](const Entry& a, const Entry& b) { return a.node < b.node; });
+    nodes_.resize(n);
+    prefix_.resize(n + 1);
+    prefix_[0] = Prefix{};
+    std::array<int32_t, 4> last{-1, -1, -1, -1};
+    for (size_t i = 0; i < n; ++i) {
+      const Entry& e = entries_[i];
+      nodes_[i] = e.node;
+      Prefix p = prefix_[i];
+      p.before = last;
+      prefix_[i] = p;  // `before` of position i: each corner's last record at a smaller index
+      p.visible[e.corner] += e.visibility == 1;
+      p.occluded[e.corner] += e.visibility == 0;
+      p.none[e.corner] += e.visibility < 0;
+      last[e.corner] = int32_t(i);
+      prefix_[i + 1] = p;
+    }
+    prefix_[n].before = last;
+  }
 
+  // 1 when every corner saw the subtree of `node` visible, 0 when every corner saw it occluded
+  // — through its records inside the subtree, or the one record above it — and -1 when a
+  // corner has nothing to say (culled it, or its representative sent nothing) or they differ.
   int visibility(uint32_t node) const override {
     const uint32_t end = tree_.subtree_end(node);
+    const size_t i0 = size_t(std::lower_bound(nodes_.begin(), nodes_.end(), node) - nodes_.begin());
+    const size_t i1 = size_t(std::lower_bound(nodes_.begin() + long(i0), nodes_.end(), end) - nodes_.begin());
+    const Prefix &a = prefix_[i0], &b = prefix_[i1];
     uint32_t vis = 0, occ = 0;
-    for (const SampleCut* s : corners_) {
-      auto first = std::lower_bound(s->nodes.begin(), s->nodes.end(), node);
-      auto last = std::lower_bound(first, s->nodes.end(), end);
-      const size_t i0 = size_t(first - s->nodes.begin()), i1 = size_t(last - s->nodes.begin());
-      uint32_t v = 0, o = 0;
-      if (i1 > i0) {  // the sample's cut is at node or finer: its records inside the subtree
-        v = s->visible[i1] - s->visible[i0];
-        o = s->occluded[i1] - s->occluded[i0];
-      } else if (i0 > 0 && tree_.subtree_end(s->nodes[i0 - 1]) > node) {  // an ancestor covers it
-        v = s->visibility[i0 - 1] == 1;
-        o = s->visibility[i0 - 1] == 0;
+    for (int k = 0; k < 4; ++k) {
+      uint32_t v = b.visible[k] - a.visible[k], o = b.occluded[k] - a.occluded[k];
+      const bool inside = v + o > 0 || b.count(k) != a.count(k);
+      if (!inside) {  // no record inside the subtree: the corner's cut may hold an ancestor
+        const int32_t j = a.before[k];
+        if (j < 0 || tree_.subtree_end(nodes_[size_t(j)]) <= node) return -1;
+        v = entries_[size_t(j)].visibility == 1;
+        o = entries_[size_t(j)].visibility == 0;
       }
-      if (v + o == 0) return -1;  // this corner cannot vouch for the cluster
+      if (v + o == 0) return -1;
       vis += v;
       occ += o;
       if (vis && occ) return -1;  // a shadow boundary: cast the ray
@@ -64,8 +75,22 @@ class CornerHint final : public VisibilityHint {
   }
 
  private:
+  struct Entry {
+    uint32_t node;
+    uint8_t corner;
+    int8_t visibility;
+  };
+  struct Prefix {
+    std::array<uint32_t, 4> visible{}, occluded{};
+    std::array<int32_t, 4> before{};
+    // Records of corner k so far, "no ray" ones included: visible + occluded + none.
+    std::array<uint32_t, 4> none{};
+    uint32_t count(int k) const { return visible[size_t(k)] + occluded[size_t(k)] + none[size_t(k)]; }
+  };
   const LightTree& tree_;
-  std::array<const SampleCut*, 4> corners_;
+  std::vector<Entry> entries_;
+  std::vector<uint32_t> nodes_;
+  std::vector<Prefix> prefix_;
 };
 
 }  // namespace
@@ -121,6 +146,7 @@ std::vector<RGB> ReconstructionCuts::shade(const Scene& scene, const ReceiverGri
   const int s = opt_.spacing;
   for (int by = 0; by < std::max(h - 1, 1); by += s)
     for (int bx = 0; bx < std::max(w - 1, 1); bx += s) process(Block{bx, by, std::min(bx + s, w - 1), std::min(by + s, h - 1)});
+  // Each non-corner pixel belongs to the first agreeing block that holds it.
   std::vector<int32_t> owner(n, -1);
   for (size_t i = 0; i < blocks.size(); ++i)
     for (int y = blocks[i].y0; y <= blocks[i].y1; ++y)
@@ -140,33 +166,45 @@ std::vector<RGB> ReconstructionCuts::shade(const Scene& scene, const ReceiverGri
       pixels.push_back(p);
     }
   }
-  std::vector<SampleCut> cuts(samples.size(), SampleCut(CutResult{}));
+  std::vector<std::vector<CutRecord>> cuts(samples.size());
   std::vector<ShadeCounts> sc(samples.size());
   parallel_for(samples.size(), 16, [&](size_t b, size_t e) {
     CutResult r;
     for (size_t k = b; k < e; ++k) {
       out[samples[k]] = lc_.shade_cut(scene, grid.receivers[samples[k]], vpls, kernel, sc[k], &r, nullptr);
-      cuts[k] = SampleCut(r);
+      cuts[k] = r.cut;
     }
   });
-  // Every other pixel: its own cut, visibility from its block's corners where they agree.
+  // Every other pixel, block by block: its own cut, visibility from the block's corners
+  // where they agree. Pixels listed per block (counting sort by owner).
+  std::vector<size_t> first(blocks.size() + 1, 0), by_block(pixels.size());
+  for (size_t p : pixels)
+    if (owner[p] >= 0) ++first[size_t(owner[p]) + 1];
+  for (size_t i = 0; i < blocks.size(); ++i) first[i + 1] += first[i];
+  {
+    std::vector<size_t> fill(first.begin(), first.end() - 1);
+    for (size_t k = 0; k < pixels.size(); ++k)
+      if (owner[pixels[k]] >= 0) by_block[fill[size_t(owner[pixels[k]])]++] = k;
+  }
   std::vector<ShadeCounts> pc(pixels.size());
-  parallel_for(pixels.size(), 16, [&](size_t b, size_t e) {
-    for (size_t k = b; k < e; ++k) {
-      const size_t p = pixels[k];
-      if (owner[p] < 0) {  // cannot happen (every non-corner pixel lies in an agreeing block)
-        out[p] = lc_.shade_cut(scene, grid.receivers[p], vpls, kernel, pc[k], nullptr, nullptr);
-        continue;
-      }
-      const Block& bl = blocks[size_t(owner[p])];
-      std::array<const SampleCut*, 4> corners;
+  parallel_for(blocks.size(), 4, [&](size_t b0, size_t b1) {
+    for (size_t i = b0; i < b1; ++i) {
+      if (first[i] == first[i + 1]) continue;
+      const Block& bl = blocks[i];
+      std::array<const std::vector<CutRecord>*, 4> corners;
       int c = 0;
       for (size_t q : {at(bl.x0, bl.y0), at(bl.x1, bl.y0), at(bl.x0, bl.y1), at(bl.x1, bl.y1)})
         corners[size_t(c++)] = &cuts[size_t(slot[q])];
-      CornerHint hint(lc_.tree(), corners);
-      out[p] = lc_.shade_cut(scene, grid.receivers[p], vpls, kernel, pc[k], nullptr, &hint);
+      BlockHint hint(lc_.tree(), corners);
+      for (size_t j = first[i]; j < first[i + 1]; ++j) {
+        const size_t k = by_block[j], p = pixels[k];
+        out[p] = lc_.shade_cut(scene, grid.receivers[p], vpls, kernel, pc[k], nullptr, &hint);
+      }
     }
   });
+  // Every non-corner pixel lies in an agreeing block (`owner`); kept for safety.
+  for (size_t k = 0; k < pixels.size(); ++k)
+    if (owner[pixels[k]] < 0) out[pixels[k]] = lc_.shade_cut(scene, grid.receivers[pixels[k]], vpls, kernel, pc[k], nullptr, nullptr);
 
   auto merge = [](ShadeCounts& into, const std::vector<ShadeCounts>& from) {
     for (const ShadeCounts& c : from) {
@@ -175,6 +213,7 @@ std::vector<RGB> ReconstructionCuts::shade(const Scene& scene, const ReceiverGri
       into.unbounded_luminance += c.unbounded_luminance;
       into.cut_size += c.cut_size;
       into.max_cut_size = std::max(into.max_cut_size, c.max_cut_size);
+      into.discarded_clusters += c.discarded_clusters;
       into.receivers += 1;
     }
   };
