@@ -218,6 +218,7 @@ TEST(LightcutsBounds, GeometricMaterialAndClusterBoundsAreNeverExceeded) {
   PointVPLKernel unbounded(kInfinity, kInfinity), bounded(2.f, kInfinity);
   PCG32 rng(3, 4);
   size_t geo_checks = 0, mat_checks = 0, sum_checks = 0, finite = 0, lambertian = 0, glossy = 0, omni_cones = 0;
+  size_t off_mirror = 0;  // (glossy receiver, node) pairs bounded off the receiver's mirror direction
   double worst = 0;  // largest true / bound seen
   auto check = [&](double truth, double bound, const char* what, uint32_t node) {
     EXPECT_LE(truth, bound * (1.0 + 1e-5) + 1e-12) << what << " node " << node << " kind " << to_string(t.kind(node));
@@ -238,6 +239,7 @@ TEST(LightcutsBounds, GeometricMaterialAndClusterBoundsAreNeverExceeded) {
       const float g = geometric_bound(t, i, x);
       const MaterialBound mb = material_bound(rb_unb, t, i);
       if (std::isfinite(g)) ++finite;
+      if (rb_unb.use_off && mb.f_cos > 0.f && mb.f_cos == rb_unb.m_off) ++off_mirror;
       for (uint32_t j : below[i]) {
         const TreeLight& l = lights[j];
         Vec3 wi = kind == LightTreeKind::Directional ? l.p : normalize(l.p - x);
@@ -290,6 +292,8 @@ TEST(LightcutsBounds, GeometricMaterialAndClusterBoundsAreNeverExceeded) {
   EXPECT_GT(glossy, 5u);
   EXPECT_GT(worst, 0.5);  // the bounds are tight somewhere (leaves: exact)
   EXPECT_GT(omni_cones, 100u);  // glossy VPLs' half-space cones were exercised
+  EXPECT_GT(off_mirror, 100u);  // and the receivers' off-mirror material bound
+  std::printf("[ bounds ] %zu receiver-node pairs used the off-mirror material bound\n", off_mirror);
 }
 
 namespace {

@@ -64,6 +64,15 @@ ReceiverBounds make_receiver_bounds(const Receiver& r, float g_bound) {
   rb.m = std::max(0.f, rb.m);
   if (!std::isfinite(rb.m)) rb.m = kInfinity;
   rb.reflect_only = !(bsdf.lobes() & kLobeTransmission);
+  if (!rb.lambertian && rb.reflect_only && rb.m > 0.f) {
+    const float off = std::max(0.f, bsdf.max_f_cos_off_mirror(r.ctx, r.wo, kMirrorAngle));
+    if (off < rb.m) {
+      // The mirror direction is the same about ns and -ns: no side to pick.
+      rb.mirror_frame = Frame::from_normal(normalize(r.si.shading.to_world(Vec3(-r.wo.x, -r.wo.y, r.wo.z))));
+      rb.m_off = off;
+      rb.use_off = true;
+    }
+  }
   rb.max_vpl_depth = r.max_vpl_depth;
   rb.g_bound = g_bound > 0.f ? g_bound : kInfinity;
   return rb;
@@ -87,21 +96,27 @@ MaterialBound material_bound(const ReceiverBounds& rb, const LightTree& tree, ui
     mb.f_cos = rb.m;  // transmits: any direction may carry light
     return mb;
   }
-  float cmax;
+  // The directions from x toward the node: a box of directions (directional nodes) or of
+  // offsets, grown by the largest sphere radius (every direction toward a sphere's point).
+  Vec3 lo, hi;
   if (tree.kind(node) == LightTreeKind::Directional) {
-    cmax = max_cos_to_box(rb.n_frame, tree.lo(node), tree.hi(node));
+    lo = tree.lo(node);
+    hi = tree.hi(node);
   } else {
-    // Spheres: the directions toward any point within radius_max of a centre.
     const Vec3 r(rb.spheres ? tree.radius_max(node) : 0.f);
-    cmax = max_cos_to_box(rb.n_frame, tree.lo(node) - r - rb.x, tree.hi(node) + r - rb.x);
+    lo = tree.lo(node) - r - rb.x;
+    hi = tree.hi(node) + r - rb.x;
   }
-  cmax = widen_cos(cmax);
+  const float cmax = widen_cos(max_cos_to_box(rb.n_frame, lo, hi));
   if (rb.lambertian) {
     // f is one value m on wo's side and zero on the other: f |cos| <= m max(0, max cos).
     mb.f_cos = rb.m * std::max(0.f, cmax);
     mb.f_max = rb.m;
+  } else if (cmax > 0.f) {
+    mb.f_cos = rb.m;
+    if (rb.use_off && widen_cos(max_cos_to_box(rb.mirror_frame, lo, hi)) <= kCosMirrorAngle) mb.f_cos = rb.m_off;
   } else {
-    mb.f_cos = cmax > 0.f ? rb.m : 0.f;
+    mb.f_cos = 0.f;
   }
   return mb;
 }

@@ -10,7 +10,11 @@
 //               (ρ/π) max(0, max cos) — exact for the box's directions when the normal is
 //               axis-aligned, else conservative (the box is rotated and re-boxed);
 //               any other BSDF: max_f_cos(wo) — conservative (the BSDF's own bound), and 0
-//               when it reflects only and the whole node lies below its hemisphere.
+//               when it reflects only and the whole node lies below its hemisphere; glossy
+//               reflect-only receivers whose every direction toward the node is at least
+//               kMirrorAngle (light_tree.h) off the mirror direction of wo get the smaller
+//               max_f_cos_off_mirror(wo, kMirrorAngle) (conservative: the same bound the
+//               glossy VPLs use, by reciprocity on the receiver's side).
 //   geometric G >= cos+(θ_y) / d^2 for oriented nodes: max over the box of the cosine to the
 //               normal cone (Walter's cone test, conservative) over the squared distance to
 //               the box (exact); 1 / d_min^2 for omni nodes (exact for the box); 1 for
@@ -48,6 +52,7 @@ namespace ml {
 inline constexpr float kCosSlack = 1e-4f;
 inline constexpr float kDist2Slack = 1.f - 1e-5f;
 inline constexpr float kBoundSlack = 1.f + 1e-4f;
+inline const float kCosMirrorAngle = std::cos(kMirrorAngle);
 inline float widen_cos(float c) { return c <= -kCosSlack ? c : std::min(1.f, c + kCosSlack); }
 // cos(max(0, θ - β)) for cos θ = c and cos β = cos_half: the largest cosine between a
 // direction at angle θ from an axis and any direction of a cone of half-angle β around it
@@ -78,6 +83,11 @@ struct ReceiverBounds {
   Vec3 n_side;          // shading normal on the side wo is on
   Frame n_frame;        // its frame (max_cos_to_box)
   float m = 0;          // max_f_cos(wo)
+  // Glossy reflect-only receivers: the mirror direction of wo (world; mirror_frame.n) and
+  // the bound of f |cos| at least kMirrorAngle away from it, used where it is below m.
+  Frame mirror_frame;
+  float m_off = 0;
+  bool use_off = false;
   bool lambertian = false;
   bool reflect_only = true;
   uint32_t max_vpl_depth = ~0u;

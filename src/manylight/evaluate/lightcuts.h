@@ -41,8 +41,9 @@ struct CutResult {
   std::vector<CutRecord> cut;  // sorted by node index
 };
 
-// For reconstruction cuts: the visibility of node C's representative when it can be taken
-// from elsewhere (1 visible, 0 occluded), or -1 when a shadow ray must decide.
+// For reconstruction cuts: what nearby samples saw of node C's subtree. 1: visible (C's
+// representative is taken as visible, no shadow ray); 0: occluded (C is discarded from the
+// cut, not refined; counted in ShadeCounts::discarded_clusters); -1: a shadow ray decides.
 class VisibilityHint {
  public:
   virtual ~VisibilityHint() = default;

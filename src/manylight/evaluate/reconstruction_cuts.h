@@ -12,10 +12,17 @@
 // visibility of each cluster C it evaluates comes from the four corner samples of its block
 // when they agree: every corner's cut has records overlapping C's subtree (C itself, an
 // ancestor, or descendants), and they are all visible or all occluded. Then no shadow ray is
-// cast (occluded: the cluster contributes nothing; visible: its representative's unoccluded
-// value). Where the corners disagree — a shadow boundary crosses the block — or say nothing,
-// the shadow ray is cast as in Lightcuts. With spacing 1 every pixel is a sample and the
-// result is Lightcuts'.
+// cast. Visible: C is estimated by its representative's unoccluded value and refined as
+// usual. Occluded: C is discarded whole — it contributes nothing and is neither shaded nor
+// refined (Walter's rule; this is what shrinks the cuts where most light is blocked: in
+// Sponza at 2x10^4 lights the reconstructed pixels' cuts are ~110 clusters against the
+// samples' ~830). Where the corners disagree — a shadow boundary crosses the block — or say
+// nothing, the shadow ray is cast as in Lightcuts. With spacing 1 every pixel is a sample and
+// the result is Lightcuts'.
+//
+// Like Walter's, this is an interpolation: a shadow smaller than a block that no corner sees
+// is missed. The samples' share of the pixels falls with resolution (Sponza, spacing 8: 61% at
+// 160x90, 40% at 320x180, 26% at 640x360), and so does the cost.
 //
 // Parameters (ReconstructionOptions): spacing (8), normal_cos (0.9), depth_ratio (0.1).
 #pragma once
