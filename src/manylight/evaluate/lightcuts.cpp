@@ -45,6 +45,7 @@ struct CutEntry {
   RGB rep_value;        // the representative's visible value (children sharing it reuse it)
   float rep_unbounded;  // luminance of its unbounded value, for the bounding statistics
   int8_t rep_visibility;
+  int8_t hint;  // what the VisibilityHint said of the node (-1 without one)
 };
 
 // What the priority queue moves: 8 bytes per entry instead of the whole CutEntry (sifting
@@ -112,7 +113,8 @@ RGB LightcutsEvaluator::shade_cut(const Scene& scene, const Receiver& r, const V
     if (!leaf && !(bound > 0.f)) return;  // culled: contributes nothing
     // Reconstruction cuts (Walter et al. §5): a cluster that every nearby sample saw occluded,
     // at its resolution, is discarded whole, neither shaded nor refined.
-    const int h = hint ? hint->visibility(node) : -1;
+    // A subtree the samples saw visible everywhere is visible in every part: no query.
+    const int h = parent && parent->hint == 1 ? 1 : hint ? hint->visibility(node) : -1;
     if (h == 0) {
       ++discarded;
       return;
@@ -135,7 +137,7 @@ RGB LightcutsEvaluator::shade_cut(const Scene& scene, const Receiver& r, const V
     }
     const float w_rep = tree_.rep_weight(node);
     const float scale = w_rep > 0.f ? tree_.weight(node) / w_rep : 0.f;
-    CutEntry e{bound, node, value * scale, value, unb, vis};
+    CutEntry e{bound, node, value * scale, value, unb, vis, int8_t(h)};
     add(e.estimate, value.luminance() * scale, unb * scale, 1.0);
     heap.push_back(HeapKey{bound, uint32_t(entries.size())});
     entries.push_back(e);
