@@ -13,7 +13,8 @@
 // when they agree: every corner's cut has records overlapping C's subtree (C itself, an
 // ancestor, or descendants), and they are all visible or all occluded. Then no shadow ray is
 // cast. Visible: C is estimated by its representative's unoccluded value and refined as
-// usual. Occluded: C is discarded whole — it contributes nothing and is neither shaded nor
+// usual, its children taken as visible too without asking again (a part of C that a corner
+// culled as unreachable is then visible rather than traced). Occluded: C is discarded whole — it contributes nothing and is neither shaded nor
 // refined (Walter's rule; this is what shrinks the cuts where most light is blocked: in
 // Sponza at 2x10^4 lights the reconstructed pixels' cuts are ~110 clusters against the
 // samples' ~830). Where the corners disagree — a shadow boundary crosses the block — or say
