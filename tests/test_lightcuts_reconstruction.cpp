@@ -15,6 +15,45 @@
 using namespace ml;
 using namespace lightcuts_test;
 
+namespace {
+
+// Reconstruction cuts (default options) over the camera grid of `s`, and plain Lightcuts at
+// every valid pixel beside them (luminances, in the same order).
+struct AgainstLightcuts {
+  ReconstructionCounts counts;
+  ShadeCounts lc_counts;  // plain Lightcuts over every valid pixel
+  std::vector<double> rc, lc;
+  size_t grid_pixels = 0;
+  double mean_difference() const {
+    double diff = 0, total = 0;
+    for (size_t i = 0; i < rc.size(); ++i) diff += std::abs(rc[i] - lc[i]), total += lc[i];
+    return diff / total;
+  }
+  // Per-pixel averages over the samples and over the reconstructed pixels.
+  double per_sample(uint64_t v) const { return double(v) / double(counts.sample_count); }
+  double per_reconstructed(uint64_t v) const { return double(v) / double(counts.reconstructed_count); }
+};
+
+AgainstLightcuts reconstruct_against_lightcuts(const Scene& s, const VPLSet& set) {
+  PointVPLKernel kernel(kInfinity, kInfinity);
+  kernel.prepare(s, set);
+  LightcutsEvaluator lc(LightcutsOptions{});
+  lc.prepare(s, set);
+  ReceiverGrid g = camera_grid(s);
+  AgainstLightcuts out;
+  std::vector<RGB> img = ReconstructionCuts(lc, ReconstructionOptions{}).shade(s, g, set, kernel, out.counts);
+  out.grid_pixels = img.size();
+  EvalScratch scratch;
+  for (size_t p = 0; p < img.size(); ++p) {
+    if (!g.valid[p]) continue;
+    out.rc.push_back(img[p].luminance());
+    out.lc.push_back(lc.shade(s, g.receivers[p], set, kernel, scratch, out.lc_counts).luminance());
+  }
+  return out;
+}
+
+}  // namespace
+
 TEST(LightcutsReconstruction, SpacingOneIsLightcuts) {
   Scene s = cornell(12);
   VPLSet set = make_vpls(s, 1500, 2);
@@ -45,49 +84,36 @@ TEST(LightcutsReconstruction, FewerShadowRaysSameImage) {
   // third of the pixels; the share falls with resolution), the other pixels borrow
   // visibility; the image stays within a few percent of Lightcuts' with far fewer rays.
   Scene s = cornell(64);
-  VPLSet set = make_vpls(s, 3000, 6);
-  PointVPLKernel kernel(kInfinity, kInfinity);
-  kernel.prepare(s, set);
-  LightcutsEvaluator lc(LightcutsOptions{});
-  lc.prepare(s, set);
-  ReceiverGrid g = camera_grid(s);
-  ReconstructionCuts rc(lc, ReconstructionOptions{});
-  ReconstructionCounts counts;
-  std::vector<uint8_t> is_sample;
-  std::vector<RGB> img = rc.shade(s, g, set, kernel, counts, &is_sample);
-  EvalScratch scratch;
-  ShadeCounts lc_counts;
-  double diff = 0, total = 0, worst = 0;
+  const AgainstLightcuts r = reconstruct_against_lightcuts(s, make_vpls(s, 3000, 6));
+  const ReconstructionCounts& counts = r.counts;
+  double worst = 0;
   size_t over_5 = 0;
-  for (size_t p = 0; p < img.size(); ++p) {
-    if (!g.valid[p]) continue;
-    double ref = lc.shade(s, g.receivers[p], set, kernel, scratch, lc_counts).luminance();
-    double e = std::abs(img[p].luminance() - ref);
-    diff += e;
-    total += ref;
-    if (ref > 1e-3) {
-      worst = std::max(worst, e / ref);
-      if (e > 0.05 * ref) ++over_5;
+  for (size_t i = 0; i < r.rc.size(); ++i) {
+    const double e = std::abs(r.rc[i] - r.lc[i]);
+    if (r.lc[i] > 1e-3) {
+      worst = std::max(worst, e / r.lc[i]);
+      if (e > 0.05 * r.lc[i]) ++over_5;
     }
   }
-  const double lc_rays = double(lc_counts.shadow_rays) / double(counts.sample_count + counts.reconstructed_count);
-  const double sample_rays = double(counts.samples.shadow_rays) / double(counts.sample_count);
-  const double rc_rays = double(counts.reconstructed.shadow_rays) / double(counts.reconstructed_count);
+  const double lc_rays = double(r.lc_counts.shadow_rays) / double(counts.sample_count + counts.reconstructed_count);
+  const double sample_rays = r.per_sample(counts.samples.shadow_rays);
+  const double rc_rays = r.per_reconstructed(counts.reconstructed.shadow_rays);
   const double all_rays = double(counts.samples.shadow_rays + counts.reconstructed.shadow_rays) /
                           double(counts.sample_count + counts.reconstructed_count);
-  const double sample_cut = double(counts.samples.cut_size) / double(counts.sample_count);
-  const double rc_cut = double(counts.reconstructed.cut_size) / double(counts.reconstructed_count);
-  const double discarded = double(counts.reconstructed.discarded_clusters) / double(counts.reconstructed_count);
+  const double sample_cut = r.per_sample(counts.samples.cut_size);
+  const double rc_cut = r.per_reconstructed(counts.reconstructed.cut_size);
+  const double discarded = r.per_reconstructed(counts.reconstructed.discarded_clusters);
+  const double diff = r.mean_difference();
   std::printf("[ reconstruction cuts ] %zu samples, %zu reconstructed pixels: shadow rays per pixel %.1f (Lightcuts) -> "
               "%.1f (samples %.1f, reconstructed %.1f); cut %.1f (samples) / %.1f (reconstructed, %.1f clusters "
               "discarded); mean difference %.4f, worst %.3f, %zu pixels above 5%%\n",
               counts.sample_count, counts.reconstructed_count, lc_rays, all_rays, sample_rays, rc_rays, sample_cut,
-              rc_cut, discarded, diff / total, worst, over_5);
+              rc_cut, discarded, diff, worst, over_5);
   EXPECT_GT(counts.sample_count, 81u);  // the 9x9 grid, and more at the edges of walls and boxes
-  EXPECT_LT(counts.sample_count, img.size() * 45 / 100);
+  EXPECT_LT(counts.sample_count, r.grid_pixels * 45 / 100);
   EXPECT_LT(rc_rays, 0.3 * sample_rays);
   EXPECT_LT(all_rays, 0.7 * lc_rays);
-  EXPECT_LT(diff / total, 0.01);
+  EXPECT_LT(diff, 0.01);
   EXPECT_LT(double(over_5), 0.02 * double(counts.reconstructed_count));
 }
 
@@ -99,35 +125,19 @@ TEST(LightcutsReconstruction, ClustersOccludedAtEveryCornerAreDiscardedInSponza)
   s.film.width = 96;
   s.film.height = 54;
   s.build();
-  VPLSet set = make_vpls(s, 20000, 4);
-  PointVPLKernel kernel(kInfinity, kInfinity);
-  kernel.prepare(s, set);
-  LightcutsEvaluator lc(LightcutsOptions{});
-  lc.prepare(s, set);
-  ReceiverGrid g = camera_grid(s);
-  ReconstructionCuts rc(lc, ReconstructionOptions{});
-  ReconstructionCounts counts;
-  std::vector<RGB> img = rc.shade(s, g, set, kernel, counts);
-  EvalScratch scratch;
-  ShadeCounts lc_counts;
-  double diff = 0, total = 0;
-  for (size_t p = 0; p < img.size(); ++p) {
-    if (!g.valid[p]) continue;
-    double ref = lc.shade(s, g.receivers[p], set, kernel, scratch, lc_counts).luminance();
-    diff += std::abs(img[p].luminance() - ref);
-    total += ref;
-  }
+  const AgainstLightcuts r = reconstruct_against_lightcuts(s, make_vpls(s, 20000, 4));
+  const ReconstructionCounts& counts = r.counts;
   ASSERT_GT(counts.reconstructed_count, 0u);
-  const double sample_cut = double(counts.samples.cut_size) / double(counts.sample_count);
-  const double rc_cut = double(counts.reconstructed.cut_size) / double(counts.reconstructed_count);
-  const double discarded = double(counts.reconstructed.discarded_clusters) / double(counts.reconstructed_count);
+  const double sample_cut = r.per_sample(counts.samples.cut_size);
+  const double rc_cut = r.per_reconstructed(counts.reconstructed.cut_size);
+  const double discarded = r.per_reconstructed(counts.reconstructed.discarded_clusters);
   std::printf("[ reconstruction cuts ] Sponza 96x54, 2x10^4 VPLs: %zu samples, %zu reconstructed; cut %.1f (samples) / "
               "%.1f (reconstructed), %.1f clusters discarded per pixel; mean difference to Lightcuts %.4f\n",
-              counts.sample_count, counts.reconstructed_count, sample_cut, rc_cut, discarded, diff / total);
+              counts.sample_count, counts.reconstructed_count, sample_cut, rc_cut, discarded, r.mean_difference());
   EXPECT_LT(rc_cut, 0.6 * sample_cut);
   EXPECT_GT(discarded, 10.0);
   EXPECT_EQ(counts.samples.discarded_clusters, 0u);  // samples run plain Lightcuts
-  EXPECT_LT(diff / total, 0.02);
+  EXPECT_LT(r.mean_difference(), 0.02);
 }
 
 TEST(LightcutsReconstruction, BadOptionsAreErrors) {

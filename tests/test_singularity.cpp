@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
+#include <utility>
 
 #include "core/image.h"
 #include "core/rng.h"
@@ -216,45 +218,39 @@ TEST(Vsl, DensityRadiusIsTheKthNeighbourDistance) {
   EXPECT_THROW(VSLKernel{bad}, Error);
 }
 
+namespace {
+
+ParamSet params(std::initializer_list<std::pair<const char*, const char*>> kv) {
+  ParamSet p;
+  for (const auto& [k, v] : kv) p.set(k, v, "test");
+  return p;
+}
+
+}  // namespace
+
 TEST(Vsl, IrReadsItsParameters) {
   // Every singularity parameter given is read (none reported as unused).
-  ParamSet p;
-  p.set("singularity", "vsl", "test");
-  p.set("vsl_radius", "0.1", "test");
-  p.set("vsl_samples", "8", "test");
+  ParamSet p = params({{"singularity", "vsl"}, {"vsl_radius", "0.1"}, {"vsl_samples", "8"}});
   InstantRadiosity a(p);
   EXPECT_TRUE(p.unused().empty()) << p.unused().front();
-  ParamSet q;
-  q.set("singularity", "compensate", "test");
-  q.set("clamp", "1", "test");
-  q.set("compensation_depth", "3", "test");
+  ParamSet q = params({{"singularity", "compensate"}, {"clamp", "1"}, {"compensation_depth", "3"}});
   InstantRadiosity b(q);
   EXPECT_TRUE(q.unused().empty()) << q.unused().front();
 }
 
 TEST(Vsl, IrOptionsAreChecked) {
-  ParamSet p;
-  p.set("singularity", "vsl", "test");
-  p.set("evaluator", "lightcuts", "test");  // sphere bounds in the light tree
+  ParamSet p = params({{"singularity", "vsl"}, {"evaluator", "lightcuts"}});  // sphere bounds in the light tree
   EXPECT_NO_THROW(InstantRadiosity{p});
-  ParamSet q;
-  q.set("singularity", "vsl", "test");
-  q.set("clamp", "5", "test");
+  ParamSet q = params({{"singularity", "vsl"}, {"clamp", "5"}});
   EXPECT_THROW(InstantRadiosity{q}, Error);
-  ParamSet r;
-  r.set("singularity", "compensate", "test");  // no bound
+  ParamSet r = params({{"singularity", "compensate"}});  // no bound
   EXPECT_THROW(InstantRadiosity{r}, Error);
-  ParamSet t;
-  t.set("singularity", "blur", "test");
+  ParamSet t = params({{"singularity", "blur"}});
   EXPECT_THROW(InstantRadiosity{t}, Error);
-  ParamSet u;
-  u.set("singularity", "compensate", "test");  // whole-image evaluators shade no single receiver
-  u.set("clamp", "1", "test");
-  u.set("evaluator", "mrcs", "test");
+  // Whole-image evaluators shade no single receiver.
+  ParamSet u = params({{"singularity", "compensate"}, {"clamp", "1"}, {"evaluator", "mrcs"}});
   EXPECT_THROW(InstantRadiosity{u}, Error);
-  ParamSet v;
-  v.set("singularity", "vsl", "test");
-  v.set("vsl_samples", "0", "test");
+  ParamSet v = params({{"singularity", "vsl"}, {"vsl_samples", "0"}});
   EXPECT_THROW(InstantRadiosity{v}, Error);
 }
 

@@ -222,6 +222,24 @@ TEST(LocalVpls, BothMethodsGiveTheSameImageForAnyThreadCount) {
   }
 }
 
+// What the open corners below must restore at a floor receiver x: f_x ∫_wall max(G - b, 0) dA
+// for the wall [-1, 1] x [0, 2] in z = 0 and f_x = 0.5 / π, by midpoint quadrature (d >= 0.05
+// keeps G smooth at its step).
+namespace {
+double open_corner_residual(const Vec3& x, double b) {
+  const int n = 1000;
+  double sum = 0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      double u = -1.0 + 2.0 * (i + 0.5) / n, v = 2.0 * (j + 0.5) / n;
+      double d2 = (u - x.x) * (u - x.x) + v * v + double(x.z) * x.z;
+      double g = v * x.z / (d2 * d2);
+      if (g > b) sum += (g - b) * (2.0 / n) * (2.0 / n);
+    }
+  return 0.5 / kPi * sum;
+}
+}  // namespace
+
 TEST(LocalVpls, EstimatorIsUnbiasedForTheResidualOfAnOpenCorner) {
   // A diffuse wall z = 0 (x in [-1, 1], y in [0, 2]) meets a diffuse floor y = 0 (z in [0, 2]).
   // The wall sends radiance 1; a 4x4 tile of receivers on the floor near the edge. The exact
@@ -271,18 +289,9 @@ TEST(LocalVpls, EstimatorIsUnbiasedForTheResidualOfAnOpenCorner) {
     for (int k = 0; k < 16; ++k) mean[size_t(k)] += double(c[size_t(k)].g) / runs;
   }
   EXPECT_GT(counts.contributions, 0u);
-  const int n = 1000;  // midpoint quadrature over the wall; d >= 0.05 keeps G smooth at this step
   for (int k : {0, 5, 10, 15}) {
     const Vec3 x = rec[size_t(k)].si.p;
-    double sum = 0;
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j) {
-        double u = -1.0 + 2.0 * (i + 0.5) / n, v = 2.0 * (j + 0.5) / n;
-        double d2 = (u - x.x) * (u - x.x) + v * v + double(x.z) * x.z;
-        double g = v * x.z / (d2 * d2);
-        if (g > b) sum += (g - b) * (2.0 / n) * (2.0 / n);
-      }
-    const double expected = 0.5 / kPi * sum;
+    const double expected = open_corner_residual(x, b);
     ASSERT_GT(expected, 0.01) << k;
     EXPECT_NEAR(mean[size_t(k)], expected, 0.06 * expected) << "receiver " << k;
   }
@@ -326,18 +335,9 @@ TEST(ScreenSpace, GatherMatchesTheResidualOfAnOpenCorner) {
   ScreenSpaceCounts counts;
   std::vector<RGB> c = screen_space_compensation(ptr, pts, g, g + 1, o, counts);
   EXPECT_GT(counts.group_evals, 0u);  // the far part of the wall is gathered by groups
-  const int n = 1000;
   for (int k = 0; k < 4; ++k) {
     const Vec3 x = rec[size_t(k)].si.p;
-    double sum = 0;
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j) {
-        double u = -1.0 + 2.0 * (i + 0.5) / n, v = 2.0 * (j + 0.5) / n;
-        double d2 = (u - x.x) * (u - x.x) + v * v + double(x.z) * x.z;
-        double gg = v * x.z / (d2 * d2);
-        if (gg > b) sum += (gg - b) * (2.0 / n) * (2.0 / n);
-      }
-    const double expected = 0.5 / kPi * sum;
+    const double expected = open_corner_residual(x, b);
     EXPECT_NEAR(c[size_t(g) * size_t(g) + size_t(k)].g, expected, 0.05 * expected) << "receiver " << k;
   }
 }

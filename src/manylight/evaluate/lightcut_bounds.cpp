@@ -65,13 +65,10 @@ ReceiverBounds make_receiver_bounds(const Receiver& r, float g_bound) {
   if (!std::isfinite(rb.m)) rb.m = kInfinity;
   rb.reflect_only = !(bsdf.lobes() & kLobeTransmission);
   if (!rb.lambertian && rb.reflect_only && rb.m > 0.f) {
-    const float off = std::max(0.f, bsdf.max_f_cos_off_mirror(r.ctx, r.wo, kMirrorAngle));
-    if (off < rb.m) {
-      // The mirror direction is the same about ns and -ns: no side to pick.
+    rb.m_off = std::min(rb.m, std::max(0.f, bsdf.max_f_cos_off_mirror(r.ctx, r.wo, kMirrorAngle)));
+    // The mirror direction is the same about ns and -ns: no side to pick.
+    if (rb.m_off < rb.m)
       rb.mirror_frame = Frame::from_normal(normalize(r.si.shading.to_world(Vec3(-r.wo.x, -r.wo.y, r.wo.z))));
-      rb.m_off = off;
-      rb.use_off = true;
-    }
   }
   rb.max_vpl_depth = r.max_vpl_depth;
   rb.g_bound = g_bound > 0.f ? g_bound : kInfinity;
@@ -114,7 +111,7 @@ MaterialBound material_bound(const ReceiverBounds& rb, const LightTree& tree, ui
     mb.f_max = rb.m;
   } else if (cmax > 0.f) {
     mb.f_cos = rb.m;
-    if (rb.use_off && widen_cos(max_cos_to_box(rb.mirror_frame, lo, hi)) <= kCosMirrorAngle) mb.f_cos = rb.m_off;
+    if (rb.m_off < rb.m && widen_cos(max_cos_to_box(rb.mirror_frame, lo, hi)) <= kCosMirrorAngle) mb.f_cos = rb.m_off;
   } else {
     mb.f_cos = 0.f;
   }

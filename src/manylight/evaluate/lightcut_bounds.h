@@ -84,10 +84,9 @@ struct ReceiverBounds {
   Frame n_frame;        // its frame (max_cos_to_box)
   float m = 0;          // max_f_cos(wo)
   // Glossy reflect-only receivers: the mirror direction of wo (world; mirror_frame.n) and
-  // the bound of f |cos| at least kMirrorAngle away from it, used where it is below m.
+  // the bound of f |cos| at least kMirrorAngle away from it, used only when below m.
   Frame mirror_frame;
-  float m_off = 0;
-  bool use_off = false;
+  float m_off = kInfinity;
   bool lambertian = false;
   bool reflect_only = true;
   uint32_t max_vpl_depth = ~0u;

@@ -59,8 +59,7 @@ class BlockHint final : public VisibilityHint {
     uint32_t vis = 0, occ = 0;
     for (int k = 0; k < 4; ++k) {
       uint32_t v = b.visible[k] - a.visible[k], o = b.occluded[k] - a.occluded[k];
-      const bool inside = v + o > 0 || b.count(k) != a.count(k);
-      if (!inside) {  // no record inside the subtree: the corner's cut may hold an ancestor
+      if (b.count(k) == a.count(k)) {  // no record inside the subtree: the corner's cut may hold an ancestor
         const int32_t j = a.before[k];
         if (j < 0 || tree_.subtree_end(nodes_[size_t(j)]) <= node) return -1;
         v = entries_[size_t(j)].visibility == 1;
