@@ -212,6 +212,61 @@ TEST(BsdfBounds, OffMirrorBoundHoldsAndIsTighterForGlossyLobes) {
   EXPECT_GT(tighter, 20u);  // the microfacet and Phong lobes gain from it
 }
 
+TEST(BsdfBounds, GrazingAndMaxFBoundsHoldAndTightenGlossyLobes) {
+  // f |cos| over the wi with |cos wi| <= cos_max against max_f_cos_grazing, and f over all wi
+  // against max_f, by random directions in that band, the sampler's, a dense ring at exactly
+  // cos_max and one just above the horizon (where the microfacet f peaks).
+  BSDFContext ctx;
+  PCG32 rng(41, 42);
+  auto all = reflection_bsdfs();
+  all.push_back({"roughconductor ggx 0.05", make_rough_conductor(MicrofacetType::GGX, 0.05f, 0.05f, RGB(0.2f), RGB(3.f), C(1.f))});
+  all.push_back({"roughconductor beckmann 0.05x0.2",
+                 make_rough_conductor(MicrofacetType::Beckmann, 0.05f, 0.2f, RGB(0.2f), RGB(3.f), C(1.f))});
+  all.push_back({"roughplastic beckmann 0.1", make_rough_plastic(MicrofacetType::Beckmann, 0.1f, 1.5f, 1.f, C(0.5f), C(1.f), true)});
+  all.push_back({"principled r=0.2 metal", make_principled(C(0.8f), 0.9f, 0.2f, 0.5f)});
+  all.push_back({"twosided roughplastic", make_twosided(make_rough_plastic(MicrofacetType::GGX, 0.1f, 1.5f, 1.f, C(0.5f), C(1.f), true))});
+  size_t tighter = 0;
+  for (auto& [name, b] : all)
+    for (float th : {0.f, 30.f, 60.f, 85.f}) {
+      const Vec3 wo = dir(th, 15.f);
+      const float fmax = b->max_f(ctx, wo);
+      EXPECT_TRUE(std::isfinite(fmax)) << name;
+      float seen_f = 0;
+      for (float cos_max : {0.5f, 0.2f, 0.05f, 0.01f}) {
+        const float bound = b->max_f_cos_grazing(ctx, wo, cos_max);
+        float seen = 0;
+        auto look = [&](const Vec3& wi) {
+          if (!(length_squared(wi) > 0.f)) return;
+          const float f = b->f(ctx, wo, wi).max_component();
+          seen_f = std::max(seen_f, f);
+          if (std::abs(wi.z) <= cos_max) seen = std::max(seen, f * std::abs(wi.z));
+        };
+        for (int i = 0; i < 20000; ++i) {
+          if (i & 1) {
+            const float z = cos_max * rng.next_float(), phi = 2.f * kPi * rng.next_float(), r = std::sqrt(1.f - z * z);
+            look(Vec3(r * std::cos(phi), r * std::sin(phi), z));
+          } else {
+            look(draw(*b, ctx, wo, rng).wi);
+          }
+        }
+        for (float z : {cos_max, 1e-3f})
+          for (int k = 0; k < 720; ++k) {
+            const float phi = 2.f * kPi * float(k) / 720.f, r = std::sqrt(1.f - z * z);
+            look(Vec3(r * std::cos(phi), r * std::sin(phi), z));
+          }
+        EXPECT_LE(seen, bound * 1.0001f + 1e-7f) << name << " theta_o=" << th << " cos_max=" << cos_max;
+        EXPECT_LE(bound, b->max_f_cos(ctx, wo) * 1.0001f) << name;
+        if (cos_max == 0.05f && bound < 0.2f * b->max_f_cos(ctx, wo)) ++tighter;
+      }
+      EXPECT_LE(seen_f, fmax * 1.0001f) << name << " theta_o=" << th;
+    }
+  // Every BSDF but the Lambertian ones (and the coating whose f is Lambertian-like) falls to a
+  // fifth of its bound or less toward the horizon; the default would never.
+  EXPECT_GT(tighter, 30u);
+  // The Dirac-only BSDFs have f = 0.
+  EXPECT_EQ(make_conductor(kGoldEta, kGoldK, C(1.f))->max_f(ctx, dir(30, 0)), 0.f);
+}
+
 TEST(BsdfBounds, MaxFCosIsExactForDiffuseAndPhong) {
   BSDFContext ctx;
   BSDFRef d = make_diffuse(C(0.3f, 0.8f, 0.5f));

@@ -4,6 +4,7 @@
 // Conventions follow Mitsuba so that its scenes look the same: reflection-only BSDFs are
 // one-sided (black when wo or wi is below the surface); `twosided` mirrors them.
 #pragma once
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -61,6 +62,19 @@ class BSDF {
   virtual float max_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const {
     (void)angle;
     return max_f_cos(ctx, wo);
+  }
+  // Upper bound of f(wo, wi)*|cos(wi)| over the wi with |cos(wi)| <= cos_max: what a lobe
+  // sends toward grazing directions (Lightcuts' bound for nodes nearly in the receiver's
+  // tangent plane, such as lights on the same floor). Default: max_f_cos, true for any cos_max.
+  virtual float max_f_cos_grazing(const BSDFContext& ctx, const Vec3& wo, float cos_max) const {
+    (void)cos_max;
+    return max_f_cos(ctx, wo);
+  }
+  // Upper bound of f(wo, wi) itself over all wi (Lightcuts' clamp bound f_x b when the kernel
+  // bounds G). Default: infinite, no bound known.
+  virtual float max_f(const BSDFContext& ctx, const Vec3& wo) const {
+    (void)ctx, (void)wo;
+    return INFINITY;
   }
   virtual std::string to_string() const = 0;
   // True when f(wo, wi) does not depend on the directions, only on whether they are on

@@ -70,6 +70,15 @@ ReceiverBounds make_receiver_bounds(const Receiver& r, float g_bound) {
     if (rb.m_off < rb.m)
       rb.mirror_frame = Frame::from_normal(normalize(r.si.shading.to_world(Vec3(-r.wo.x, -r.wo.y, r.wo.z))));
   }
+  if (rb.lambertian) {
+    rb.f_max = rb.m;
+  } else if (rb.reflect_only && rb.m > 0.f) {
+    rb.f_max = std::max(0.f, bsdf.max_f(r.ctx, r.wo));
+    if (!std::isfinite(rb.f_max)) rb.f_max = kInfinity;
+    for (int k = 0; k < ReceiverBounds::kGrazingBands; ++k)
+      rb.m_grazing[size_t(k)] = std::min(rb.m, std::max(0.f, bsdf.max_f_cos_grazing(r.ctx, r.wo, std::ldexp(1.f, -(k + 1)))));
+    rb.grazing = true;
+  }
   rb.max_vpl_depth = r.max_vpl_depth;
   rb.g_bound = g_bound > 0.f ? g_bound : kInfinity;
   return rb;
@@ -111,7 +120,16 @@ MaterialBound material_bound(const ReceiverBounds& rb, const LightTree& tree, ui
     mb.f_max = rb.m;
   } else if (cmax > 0.f) {
     mb.f_cos = rb.m;
+    mb.f_max = rb.f_max;
     if (rb.m_off < rb.m && widen_cos(max_cos_to_box(rb.mirror_frame, lo, hi)) <= kCosMirrorAngle) mb.f_cos = rb.m_off;
+    if (rb.grazing && cmax < 0.5f) {
+      // The band of the smallest 2^-(k+1) >= cmax: cmax = frac 2^e with frac in [1/2, 1).
+      int e = 0;
+      std::frexp(cmax, &e);
+      const int k = std::min(-e - 1, ReceiverBounds::kGrazingBands - 1);
+      if (k >= 0) mb.f_cos = std::min(mb.f_cos, rb.m_grazing[size_t(k)]);
+    }
+    mb.f_cos = std::min(mb.f_cos, rb.f_max * cmax);
   } else {
     mb.f_cos = 0.f;
   }

@@ -14,7 +14,10 @@
 //               reflect-only receivers whose every direction toward the node is at least
 //               kMirrorAngle (light_tree.h) off the mirror direction of wo get the smaller
 //               max_f_cos_off_mirror(wo, kMirrorAngle) (conservative: the same bound the
-//               glossy VPLs use, by reciprocity on the receiver's side).
+//               glossy VPLs use, by reciprocity on the receiver's side); nodes nearly in the
+//               tangent plane (max cos <= 1/2) get max_f_cos_grazing(wo, c) for the smallest
+//               power of two c >= max cos, and min(that, max_f(wo) max cos) (conservative:
+//               lights on the receiver's own floor no longer bound by the lobe's peak).
 //   geometric G >= cos+(θ_y) / d^2 for oriented nodes: max over the box of the cosine to the
 //               normal cone (Walter's cone test, conservative) over the squared distance to
 //               the box (exact); 1 / d_min^2 for omni nodes (exact for the box); 1 for
@@ -31,13 +34,15 @@
 //             use the sum of the lights' off-mirror intensities (BSDF::max_f_cos_off_mirror:
 //             microfacet D bounded beyond half that angle, Phong's lobe at that angle) —
 //             conservative; nodes whose receivers are near the mirror keep the peak bound.
-//   clamp     for oriented nodes seen from Lambertian receivers, also <= (ρ/π) b I_C, so that
-//             with a kernel that bounds G the bound is finite even inside the box, and
-//             Lightcuts converges to bounded brute force (exact: G_b <= b).
+//   clamp     for oriented nodes, also <= f_max b I_C with f_max >= f_x (ρ/π for Lambertian
+//             receivers, exact; BSDF::max_f for the others, conservative), so that with a
+//             kernel that bounds G the bound is finite even inside the box, and Lightcuts
+//             converges to bounded brute force (G_b <= b).
 // Every bound is widened by a few ulps worth of slack so that float rounding in the box, cone
 // and kernel arithmetic never makes it smaller than the true value (tests sample that).
 #pragma once
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 
@@ -87,6 +92,12 @@ struct ReceiverBounds {
   // the bound of f |cos| at least kMirrorAngle away from it, used only when below m.
   Frame mirror_frame;
   float m_off = kInfinity;
+  // Non-Lambertian reflect-only receivers: max_f_cos_grazing(wo, 2^-(k+1)) in m_grazing[k],
+  // for nodes whose every direction has cos <= 2^-(k+1) (material_bound).
+  static constexpr int kGrazingBands = 8;
+  std::array<float, kGrazingBands> m_grazing{};
+  bool grazing = false;
+  float f_max = kInfinity;  // >= f(wo, wi) for every wi (BSDF::max_f; ρ/π when Lambertian)
   bool lambertian = false;
   bool reflect_only = true;
   uint32_t max_vpl_depth = ~0u;

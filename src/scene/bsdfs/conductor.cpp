@@ -33,6 +33,7 @@ class Conductor final : public BSDF {
   RGB albedo(const BSDFContext& ctx) const override { return spec_->eval(ctx.uv) * fresnel_conductor(1.f, eta_, k_); }
   // Exact for f(): a Dirac lobe is never reached through f(), which is zero everywhere.
   float max_f_cos(const BSDFContext&, const Vec3&) const override { return 0.f; }
+  float max_f(const BSDFContext&, const Vec3&) const override { return 0.f; }  // f is zero: only delta lobes
   std::string to_string() const override {
     return fmt::format("Conductor[eta=({}, {}, {}), k=({}, {}, {}), specular_reflectance={}]", eta_.r, eta_.g, eta_.b,
                        k_.r, k_.g, k_.b, spec_->to_string());

@@ -1,5 +1,7 @@
 // Lambertian reflection, Mitsuba's `diffuse`: f = reflectance / pi on the front side only
 // (Mitsuba's one-sided convention; `twosided` mirrors it). Parameters: reflectance (texture).
+#include <algorithm>
+
 #include <fmt/format.h>
 
 #include "core/error.h"
@@ -42,6 +44,10 @@ class Diffuse final : public BSDF {
   // Exact: f cos peaks at wi = n.
   float max_f_cos(const BSDFContext& ctx, const Vec3& wo) const override {
     return wo.z > 0.f ? reflectance_->eval(ctx.uv).max_component() * kInvPi : 0.f;
+  }
+  float max_f(const BSDFContext& ctx, const Vec3& wo) const override { return max_f_cos(ctx, wo); }
+  float max_f_cos_grazing(const BSDFContext& ctx, const Vec3& wo, float cos_max) const override {
+    return max_f_cos(ctx, wo) * std::clamp(cos_max, 0.f, 1.f);
   }
   std::string to_string() const override { return fmt::format("Diffuse[reflectance={}]", reflectance_->to_string()); }
 

@@ -1,6 +1,7 @@
 // Microfacet distributions; see microfacet.h for the conventions and sources.
 #include "scene/bsdfs/microfacet.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -99,6 +100,42 @@ Microfacet::Microfacet(MicrofacetType type, float alpha_u, float alpha_v) : type
     fail("microfacet roughness must be finite and non-negative (alpha_u = {}, alpha_v = {})", alpha_u, alpha_v);
   ax_ = std::max(alpha_u, 1e-4f);
   ay_ = std::max(alpha_v, 1e-4f);
+  // sup G1(c) / c on a geometric grid of c: on [c_i, c_i+1] it is at most G1(c_i+1) / c_i (G1
+  // grows with c). Below the grid, c (1 + Lambda) >= alpha s / 2 (GGX) or
+  // alpha s exp(-a^2) / (2 sqrt(pi)) (Beckmann, a = c / (alpha s)), from Lambda's formulas.
+  const double amin = std::min(ax_, ay_), c0 = 1e-4, s0 = std::sqrt(1 - c0 * c0), a0 = c0 / (amin * s0);
+  double best = type_ == MicrofacetType::GGX ? 2 / (amin * s0) : 2 * kSqrtPi * std::exp(a0 * a0) / (amin * s0);
+  for (double c = c0; c < 1;) {
+    const double next = std::min(1.0, c * 1.01);
+    best = std::max(best, double(max_G1_below(float(next))) / c);
+    c = next;
+  }
+  max_g1_over_cos_ = float(best * (1 + 1e-4));
+}
+
+float Microfacet::max_G1_below(float cos_max) const {
+  if (cos_max >= 1.f) return 1.f;
+  if (!(cos_max > 0.f)) return 0.f;
+  const float s = std::sqrt(std::max(0.f, 1.f - cos_max * cos_max));
+  const Vec3 w = ax_ <= ay_ ? Vec3(s, 0.f, cos_max) : Vec3(0.f, s, cos_max);
+  const float l = lambda(w);
+  return std::isfinite(l) ? std::min(1.f, (1.f + 1e-5f) / (1.f + l)) : 0.f;
+}
+
+float Microfacet::lobe_f_cos_grazing(const Vec3& wo, float cos_max) const {
+  if (wo.z <= 0.f || !(cos_max > 0.f)) return 0.f;
+  const float d = max_D_beyond(grazing_half_angle(wo.z, cos_max));
+  return d * G1(wo, Vec3(0, 0, 1)) * max_G1_below(cos_max) / (4.f * wo.z);
+}
+
+float Microfacet::lobe_f(const Vec3& wo) const {
+  if (wo.z <= 0.f) return 0.f;
+  return max_D() * G1(wo, Vec3(0, 0, 1)) * max_g1_over_cos_ / (4.f * wo.z);
+}
+
+float grazing_half_angle(float cos_o, float cos_max) {
+  const float diff = std::acos(std::clamp(cos_max, -1.f, 1.f)) - std::acos(std::clamp(cos_o, -1.f, 1.f));
+  return std::max(0.f, 0.5f * diff * (1.f - 1e-4f));
 }
 
 float Microfacet::D(const Vec3& m) const {

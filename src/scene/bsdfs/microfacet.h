@@ -45,12 +45,29 @@ class Microfacet {
   // reflection lobe off its mirror direction by `angle` has a half vector at least angle / 2
   // from the normal (reflection about m is 2-Lipschitz in m), so its D is at most this.
   float max_D_beyond(float theta_h) const;
+  // Upper bound of G1(w) over the directions with w.z <= cos_max (G1 grows with w.z and falls
+  // with the projected roughness, so it is G1 at cos_max along the axis of the smaller alpha).
+  float max_G1_below(float cos_max) const;
+  // Upper bound of G1(w) / w.z over all w: finite, since G1 falls like w.z at grazing.
+  float max_G1_over_cos() const { return max_g1_over_cos_; }
+  // Bounds of the reflection lobe without Fresnel and tint, D(h) G1(wo) G1(wi) / (4 cos_o),
+  // for wo above the surface: its f cos_i over the wi with cos_i <= cos_max (h is then at least
+  // (theta_max - theta_o) / 2 from the normal, see grazing_half_angle), and its f (divided by
+  // cos_i) over all wi.
+  float lobe_f_cos_grazing(const Vec3& wo, float cos_max) const;
+  float lobe_f(const Vec3& wo) const;
   std::string to_string() const;
 
  private:
+  float max_g1_over_cos_ = 0;
   MicrofacetType type_;
   float ax_, ay_;
 };
+
+// The smallest angle between the normal and the half vector of wo (cosine cos_o) and any wi
+// with cos(wi) <= cos_max: (theta_max - theta_o) / 2 when positive (the half vector's polar
+// angle is at least half the difference of the two polar angles), else 0.
+float grazing_half_angle(float cos_o, float cos_max);
 
 // Directional albedo of the microfacet reflection lobe of a dielectric interface (relative IOR
 // eta, Fresnel-weighted, G-masked), for incident cosine mu: E over visible normals m of

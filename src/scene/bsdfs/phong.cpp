@@ -105,6 +105,23 @@ class Phong final : public BSDF {
     return std::min(full, off);
   }
 
+  // A wi with cos_i <= cos_max is at least theta_max - theta_o off the mirror direction, so
+  // f cos_i <= cos_max (kd / pi + ks (n + 2) / (2 pi) cos^n(theta_max - theta_o)).
+  float max_f_cos_grazing(const BSDFContext& ctx, const Vec3& wo, float cos_max) const override {
+    const float full = max_f_cos(ctx, wo);
+    if (cos_max >= 1.f || wo.z <= 0.f) return full;
+    if (!(cos_max > 0.f)) return 0.f;
+    const float off = std::max(0.f, (std::acos(cos_max) - std::acos(std::min(1.f, wo.z))) * (1.f - 1e-4f));
+    const float lobe = off < 0.5f * kPi ? (n_ + 2.f) * kInv2Pi * std::pow(std::cos(off), n_) : 0.f;
+    const float v = (kd_->eval(ctx.uv).max_component() * kInvPi + ks_->eval(ctx.uv).max_component() * lobe) * cos_max;
+    return std::min(full, v * (1.f + 1e-4f));
+  }
+  // Exact: the lobe's peak plus the diffuse part.
+  float max_f(const BSDFContext& ctx, const Vec3& wo) const override {
+    if (wo.z <= 0.f) return 0.f;
+    return (kd_->eval(ctx.uv).max_component() * kInvPi + ks_->eval(ctx.uv).max_component() * (n_ + 2.f) * kInv2Pi) *
+           (1.f + 1e-4f);
+  }
   std::string to_string() const override {
     return fmt::format("Phong[kd={}, ks={}, exponent={}]", kd_->to_string(), ks_->to_string(), n_);
   }

@@ -9,6 +9,7 @@
 // The lobe is chosen with probability proportional to F * s and (1 - F) * (1 - s), s =
 // mean(specular) / (mean(diffuse) + mean(specular)) (Mitsuba's specular_sampling_weight).
 // Parameters: int_ior, ext_ior, diffuse_reflectance, specular_reflectance, nonlinear.
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -83,6 +84,11 @@ class Plastic final : public BSDF {
     if (wo.z <= 0.f) return 0.f;
     float fo = fresnel_dielectric(wo.z, eta_), f0 = fresnel_dielectric(1.f, eta_);
     return base(ctx).max_component() * kInvPi * inv_eta2_ * (1.f - fo) * (1.f - f0);
+  }
+  // f itself peaks where max_f_cos does (1 - F(mu) is largest at mu = 1): exact.
+  float max_f(const BSDFContext& ctx, const Vec3& wo) const override { return max_f_cos(ctx, wo); }
+  float max_f_cos_grazing(const BSDFContext& ctx, const Vec3& wo, float cos_max) const override {
+    return max_f_cos(ctx, wo) * std::clamp(cos_max, 0.f, 1.f);
   }
   std::string to_string() const override {
     return fmt::format("Plastic[eta={}, diffuse_reflectance={}, specular_reflectance={}, nonlinear={}]", eta_,

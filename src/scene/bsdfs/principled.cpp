@@ -110,12 +110,26 @@ class Principled final : public BSDF {
   }
   float bound_f_cos(const BSDFContext& ctx, const Vec3& wo, float d_max) const {
     if (wo.z <= 0.f) return 0.f;
-    const float bmax = base_->eval(ctx.uv).max_component();
-    const float fmax = (1.f - metallic_) + metallic_ * std::max(1.f, bmax);
-    const float spec = fmax * d_max * distr_.G1(wo, Vec3(0, 0, 1)) / (4.f * wo.z);
+    return fresnel_bound(ctx) * d_max * distr_.G1(wo, Vec3(0, 0, 1)) / (4.f * wo.z) + diffuse_f(ctx, wo);
+  }
+  // The same F bound times the lobe's (Microfacet::lobe_f_cos_grazing, lobe_f); the diffuse
+  // bound on f times cos_max: conservative.
+  float max_f_cos_grazing(const BSDFContext& ctx, const Vec3& wo, float cos_max) const override {
+    if (cos_max >= 1.f) return max_f_cos(ctx, wo);
+    if (wo.z <= 0.f || !(cos_max > 0.f)) return 0.f;
+    return fresnel_bound(ctx) * distr_.lobe_f_cos_grazing(wo, cos_max) + diffuse_f(ctx, wo) * cos_max;
+  }
+  float max_f(const BSDFContext& ctx, const Vec3& wo) const override {
+    if (wo.z <= 0.f) return 0.f;
+    return fresnel_bound(ctx) * distr_.lobe_f(wo) + diffuse_f(ctx, wo);
+  }
+  float fresnel_bound(const BSDFContext& ctx) const {
+    return (1.f - metallic_) + metallic_ * std::max(1.f, base_->eval(ctx.uv).max_component());
+  }
+  // An upper bound of the diffuse part's f for this wo (over every wi).
+  float diffuse_f(const BSDFContext& ctx, const Vec3& wo) const {
     const float fo = schlick_weight(wo.z), r2 = 2.f * roughness_;
-    const float diff = (1.f - metallic_) * bmax * kInvPi * ((1.f - 0.5f * fo) + r2 * (1.f + r2 * fo));
-    return spec + diff;
+    return (1.f - metallic_) * base_->eval(ctx.uv).max_component() * kInvPi * ((1.f - 0.5f * fo) + r2 * (1.f + r2 * fo));
   }
 
   std::string to_string() const override {

@@ -116,12 +116,27 @@ class RoughPlastic final : public BSDF {
     float diffuse = base(ctx).max_component() * kInvPi * inv_eta2_ * transmittance(wo.z);
     return glossy + diffuse;
   }
+  // The glossy part by the lobe's bounds (F <= 1, Microfacet::lobe_f_cos_grazing, lobe_f), the
+  // diffuse part with T(cos_i) <= 1 (and cos_i <= cos_max): conservative.
+  float max_f_cos_grazing(const BSDFContext& ctx, const Vec3& wo, float cos_max) const override {
+    if (cos_max >= 1.f) return max_f_cos(ctx, wo);
+    if (wo.z <= 0.f || !(cos_max > 0.f)) return 0.f;
+    return spec_->eval(ctx.uv).max_component() * distr_.lobe_f_cos_grazing(wo, cos_max) + diffuse_f(ctx, wo) * cos_max;
+  }
+  float max_f(const BSDFContext& ctx, const Vec3& wo) const override {
+    if (wo.z <= 0.f) return 0.f;
+    return spec_->eval(ctx.uv).max_component() * distr_.lobe_f(wo) + diffuse_f(ctx, wo);
+  }
   std::string to_string() const override {
     return fmt::format("RoughPlastic[distribution={}, eta={}, diffuse_reflectance={}, specular_reflectance={}, nonlinear={}]",
                        distr_.to_string(), eta_, diffuse_->to_string(), spec_->to_string(), nonlinear_);
   }
 
  private:
+  // Upper bound of the diffuse part's f for this wo (T(cos_i) <= 1).
+  float diffuse_f(const BSDFContext& ctx, const Vec3& wo) const {
+    return base(ctx).max_component() * kInvPi * inv_eta2_ * transmittance(wo.z);
+  }
   float transmittance(float mu) const {
     float x = std::clamp(mu, 0.f, 1.f) * float(kTableRes - 1);
     int i = std::min(int(x), kTableRes - 2);

@@ -49,6 +49,7 @@ class ThinDielectric final : public BSDF {
   }
   // Exact for f(), which is zero: both lobes are Dirac deltas.
   float max_f_cos(const BSDFContext&, const Vec3&) const override { return 0.f; }
+  float max_f(const BSDFContext&, const Vec3&) const override { return 0.f; }  // f is zero: only delta lobes
   std::string to_string() const override {
     return fmt::format("ThinDielectric[eta={}, specular_reflectance={}, specular_transmittance={}]", eta_,
                        refl_->to_string(), trans_->to_string());
