@@ -158,6 +158,8 @@ TEST(BsdfBounds, MaxFCosIsAnUpperBound) {
   auto all = reflection_bsdfs();
   all.push_back({"roughconductor ggx 0.02", make_rough_conductor(MicrofacetType::GGX, 0.02f, 0.02f, RGB(0.f), RGB(1.f), C(1.f))});
   all.push_back({"principled r=1", make_principled(C(1.f), 0.f, 1.f, 0.5f)});
+  all.push_back({"roughplastic beckmann 0.05", make_rough_plastic(MicrofacetType::Beckmann, 0.05f, 1.5f, 1.f, C(0.2f), C(1.f), false)});
+  all.push_back({"roughplastic eta<1", make_rough_plastic(MicrofacetType::GGX, 0.08f, 1.f, 1.5f, C(0.5f), C(1.f), false)});
   for (auto& [name, b] : all)
     for (float th : {0.f, 30.f, 60.f, 85.f}) {
       Vec3 wo = dir(th, 15.f);
@@ -225,6 +227,7 @@ TEST(BsdfBounds, GrazingAndMaxFBoundsHoldAndTightenGlossyLobes) {
   all.push_back({"roughplastic beckmann 0.1", make_rough_plastic(MicrofacetType::Beckmann, 0.1f, 1.5f, 1.f, C(0.5f), C(1.f), true)});
   all.push_back({"principled r=0.2 metal", make_principled(C(0.8f), 0.9f, 0.2f, 0.5f)});
   all.push_back({"twosided roughplastic", make_twosided(make_rough_plastic(MicrofacetType::GGX, 0.1f, 1.5f, 1.f, C(0.5f), C(1.f), true))});
+  all.push_back({"roughplastic eta<1", make_rough_plastic(MicrofacetType::GGX, 0.08f, 1.f, 1.5f, C(0.5f), C(1.f), false)});
   size_t tighter = 0;
   for (auto& [name, b] : all)
     for (float th : {0.f, 30.f, 60.f, 85.f}) {

@@ -239,7 +239,9 @@ TEST(LightcutsBounds, GeometricMaterialAndClusterBoundsAreNeverExceeded) {
       const float g = geometric_bound(t, i, x);
       const MaterialBound mb = material_bound(rb_unb, t, i);
       if (std::isfinite(g)) ++finite;
-      if (rb_unb.m_off < rb_unb.m && mb.f_cos > 0.f && mb.f_cos == rb_unb.m_off) ++off_mirror;
+      if (mb.f_cos > 0.f && std::find(rb_unb.m_off.begin(), rb_unb.m_off.end(), mb.f_cos) != rb_unb.m_off.end() &&
+          mb.f_cos < rb_unb.m)
+        ++off_mirror;
       for (uint32_t j : below[i]) {
         const TreeLight& l = lights[j];
         Vec3 wi = kind == LightTreeKind::Directional ? l.p : normalize(l.p - x);

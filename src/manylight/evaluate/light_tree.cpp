@@ -59,7 +59,8 @@ TreeLight classify_vpl(const Scene& scene, const VPL& v, uint32_t index) {
         }
         t.has_mirror = true;
         t.mirror = normalize(Frame::from_normal(n).to_world(Vec3(-wl.x, -wl.y, wl.z)));
-        t.intensity_off = v.flux * bsdf.max_f_cos_off_mirror(ctx, wl, kMirrorAngle);
+        for (int k = 0; k < kMirrorLevels; ++k)
+          t.weight_off[size_t(k)] = (v.flux * bsdf.max_f_cos_off_mirror(ctx, wl, kMirrorAngles[size_t(k)])).luminance();
       }
       break;
     }
@@ -164,10 +165,16 @@ float cone_cos_of_box(const AABB& nb) {
 }
 
 // MirrorCone::cos_limit for a cone of mirror directions.
-float mirror_cos_limit(float cos_half) {
-  if (!(cos_half > -1.f)) return -2.f;
-  const float theta = std::acos(std::clamp(cos_half, -1.f, 1.f)) + kMirrorAngle;
-  return theta >= kPi ? -2.f : std::cos(theta);
+std::array<float, kMirrorLevels> mirror_cos_limit(float cos_half) {
+  std::array<float, kMirrorLevels> c;
+  c.fill(-2.f);
+  if (!(cos_half > -1.f)) return c;
+  const float half = std::acos(std::clamp(cos_half, -1.f, 1.f));
+  for (size_t k = 0; k < c.size(); ++k) {
+    const float theta = half + kMirrorAngles[k];
+    if (theta < kPi) c[k] = std::cos(theta);
+  }
+  return c;
 }
 
 float diag2(const AABB& b) { return b.valid() ? length_squared(b.extent()) : 0.f; }
@@ -208,7 +215,7 @@ struct LightTree::Builder {
       if (l.has_mirror) {
         m.axis = l.mirror;
         m.cos_half = 1.f;
-        m.weight_off = l.intensity_off.luminance();
+        m.weight_off = l.weight_off;
         m.cos_limit = mirror_cos_limit(m.cos_half);
       }
     }
@@ -340,7 +347,11 @@ struct LightTree::Builder {
     if (!t.mirror_.empty()) {
       const MirrorCone &a = t.mirror_[l], &b = t.mirror_[r];
       Cone u = cone_union(Cone{a.axis, a.cos_half}, Cone{b.axis, b.cos_half});
-      t.mirror_[node] = MirrorCone{u.axis, u.cos_half, a.weight_off + b.weight_off, mirror_cos_limit(u.cos_half)};
+      MirrorCone& m = t.mirror_[node];
+      m.axis = u.axis;
+      m.cos_half = u.cos_half;
+      for (size_t k = 0; k < m.weight_off.size(); ++k) m.weight_off[k] = a.weight_off[k] + b.weight_off[k];
+      m.cos_limit = mirror_cos_limit(u.cos_half);
     }
   }
 };

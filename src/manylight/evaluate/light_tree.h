@@ -54,9 +54,10 @@ namespace ml {
 enum class LightTreeKind : uint8_t { Omni = 0, Oriented = 1, Directional = 2 };
 
 // Glossy VPLs (Omni Surface VPLs) send most of their light near the mirror direction of the
-// incident light; beyond this angle from it their lobe is bounded by the smaller
-// BSDF::max_f_cos_off_mirror (lightcut_bounds.h uses it when a receiver is that far off).
-inline constexpr float kMirrorAngle = 0.436f;  // 25 degrees
+// incident light; beyond each of these angles from it their lobe is bounded by the smaller
+// BSDF::max_f_cos_off_mirror (lightcut_bounds.h uses the largest angle a receiver is off by).
+inline constexpr int kMirrorLevels = 4;
+inline constexpr std::array<float, kMirrorLevels> kMirrorAngles = {0.105f, 0.209f, 0.436f, 0.873f};  // 6, 12, 25, 50 deg
 inline constexpr int kLightTreeKinds = 3;
 const char* to_string(LightTreeKind k);
 
@@ -72,10 +73,11 @@ struct TreeLight {
   // non-Lambertian BSDFs (f_y(wo, wi) = 0 when wo and wi are on opposite sides).
   bool hemisphere = false;
   // Omni Surface VPLs: the mirror direction of the incident light (unit, world) and the
-  // intensity bound for directions at least kMirrorAngle away from it (BSDF::max_f_cos_off_mirror).
+  // luminance of the intensity bound for directions at least kMirrorAngles[k] away from it
+  // (BSDF::max_f_cos_off_mirror).
   bool has_mirror = false;
   Vec3 mirror;
-  RGB intensity_off;
+  std::array<float, kMirrorLevels> weight_off{};
   LightTreeKind kind = LightTreeKind::Omni;
 };
 
@@ -132,14 +134,14 @@ class LightTree {
   bool has_radii() const { return !rmax_.empty(); }
   // Omni nodes of glossy VPLs: a cone holding every light's mirror direction (cos_half -1:
   // none, e.g. a point light is below) and the summed luminance of their off-mirror
-  // intensities. Stored only when some light has a mirror direction. cos_limit: the cosine of
-  // the cone's half-angle plus kMirrorAngle (receivers beyond it get weight_off), or -2 where
-  // that angle reaches pi or there is no cone.
+  // intensities at each level. Stored only when some light has a mirror direction.
+  // cos_limit[k]: the cosine of the cone's half-angle plus kMirrorAngles[k] (receivers beyond
+  // it get weight_off[k]), or -2 where that angle reaches pi or there is no cone.
   struct MirrorCone {
     Vec3 axis;
     float cos_half = -1.f;
-    float weight_off = 0.f;
-    float cos_limit = -2.f;
+    std::array<float, kMirrorLevels> weight_off{};
+    std::array<float, kMirrorLevels> cos_limit{-2.f, -2.f, -2.f, -2.f};
   };
   bool has_mirror_cones() const { return !mirror_.empty(); }
   const MirrorCone& mirror_cone(uint32_t i) const { return mirror_[i]; }

@@ -8,6 +8,14 @@
 
 namespace ml {
 
+namespace {
+const std::array<float, kReceiverMirrorBands> kReceiverMirrorCos = [] {
+  std::array<float, kReceiverMirrorBands> c{};
+  for (size_t k = 0; k < c.size(); ++k) c[k] = std::cos(kReceiverMirrorAngles[k]);
+  return c;
+}();
+}  // namespace
+
 float max_cos_to_box(const Vec3& axis, const Vec3& lo, const Vec3& hi) {
   return max_cos_to_box(Frame::from_normal(axis), lo, hi);
 }
@@ -65,10 +73,13 @@ ReceiverBounds make_receiver_bounds(const Receiver& r, float g_bound) {
   if (!std::isfinite(rb.m)) rb.m = kInfinity;
   rb.reflect_only = !(bsdf.lobes() & kLobeTransmission);
   if (!rb.lambertian && rb.reflect_only && rb.m > 0.f) {
-    rb.m_off = std::min(rb.m, std::max(0.f, bsdf.max_f_cos_off_mirror(r.ctx, r.wo, kMirrorAngle)));
+    for (int k = 0; k < kReceiverMirrorBands; ++k)
+      rb.m_off[size_t(k)] = std::min(rb.m, std::max(0.f, bsdf.max_f_cos_off_mirror(r.ctx, r.wo, kReceiverMirrorAngles[size_t(k)])));
     // The mirror direction is the same about ns and -ns: no side to pick.
-    if (rb.m_off < rb.m)
+    if (rb.m_off.back() < rb.m)
       rb.mirror_frame = Frame::from_normal(normalize(r.si.shading.to_world(Vec3(-r.wo.x, -r.wo.y, r.wo.z))));
+    else
+      rb.m_off.fill(kInfinity);
   }
   if (rb.lambertian) {
     rb.f_max = rb.m;
@@ -121,7 +132,15 @@ MaterialBound material_bound(const ReceiverBounds& rb, const LightTree& tree, ui
   } else if (cmax > 0.f) {
     mb.f_cos = rb.m;
     mb.f_max = rb.f_max;
-    if (rb.m_off < rb.m && widen_cos(max_cos_to_box(rb.mirror_frame, lo, hi)) <= kCosMirrorAngle) mb.f_cos = rb.m_off;
+    if (rb.m_off.back() < rb.m) {
+      // The largest band angle the node's directions all keep from the mirror direction.
+      const float c = widen_cos(max_cos_to_box(rb.mirror_frame, lo, hi));
+      for (int k = kReceiverMirrorBands - 1; k >= 0; --k)
+        if (c <= kReceiverMirrorCos[size_t(k)]) {
+          mb.f_cos = std::min(mb.f_cos, rb.m_off[size_t(k)]);
+          break;
+        }
+    }
     if (rb.grazing && cmax < 0.5f) {
       // The band of the smallest 2^-(k+1) >= cmax: cmax = frac 2^e with frac in [1/2, 1).
       int e = 0;
@@ -161,16 +180,19 @@ float geometric_bound(const LightTree& tree, uint32_t node, const Vec3& x, float
 namespace {
 
 // The node's weight, or its smaller off-mirror weight when every direction from its lights
-// (grown by the sphere radius) to x is at least kMirrorAngle away from every light's mirror
-// direction: angle(x - y_j, r_j) >= θ_min - θ_cone >= kMirrorAngle.
+// (grown by the sphere radius) to x is at least kMirrorAngles[k] away from every light's
+// mirror direction, for the largest such k: angle(x - y_j, r_j) >= θ_min - θ_cone >= kMirrorAngles[k].
 float glossy_weight(const LightTree& tree, uint32_t node, const Vec3& x, bool spheres) {
   const float w = tree.weight(node);
   if (tree.kind(node) != LightTreeKind::Omni || !tree.has_mirror_cones()) return w;
   const LightTree::MirrorCone& m = tree.mirror_cone(node);
-  if (!(m.cos_limit >= -1.f)) return w;
+  if (!(m.cos_limit[0] >= -1.f)) return w;
   const Vec3 r(spheres ? tree.radius_max(node) : 0.f);
   const float c = max_cos_to_box(m.axis, x - tree.hi(node) - r, x - tree.lo(node) + r);
-  return widen_cos(c) <= m.cos_limit ? std::min(w, m.weight_off) : w;
+  const float cw = widen_cos(c);
+  for (int k = kMirrorLevels - 1; k >= 0; --k)
+    if (cw <= m.cos_limit[size_t(k)]) return std::min(w, m.weight_off[size_t(k)]);
+  return w;
 }
 
 float bound_impl(const ReceiverBounds& rb, const LightTree& tree, uint32_t node, bool importance) {

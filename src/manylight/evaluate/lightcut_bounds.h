@@ -12,9 +12,9 @@
 //               any other BSDF: max_f_cos(wo) — conservative (the BSDF's own bound), and 0
 //               when it reflects only and the whole node lies below its hemisphere; glossy
 //               reflect-only receivers whose every direction toward the node is at least
-//               kMirrorAngle (light_tree.h) off the mirror direction of wo get the smaller
-//               max_f_cos_off_mirror(wo, kMirrorAngle) (conservative: the same bound the
-//               glossy VPLs use, by reciprocity on the receiver's side); nodes nearly in the
+//               kReceiverMirrorAngles[k] off the mirror direction of wo get the smaller
+//               max_f_cos_off_mirror(wo, that angle) for the largest such k (conservative: the
+//               bound the glossy VPLs use, by reciprocity on the receiver's side); nodes nearly in the
 //               tangent plane (max cos <= 1/2) get max_f_cos_grazing(wo, c) for the smallest
 //               power of two c >= max cos, and min(that, max_f(wo) max cos) (conservative:
 //               lights on the receiver's own floor no longer bound by the lobe's peak).
@@ -29,9 +29,10 @@
 //             sphere_solid_angle_bound (exact for one sphere at the box's distance,
 //             conservative for a node). Point lights in the same node are covered too (its
 //             bound is at least 1/d²).
-//   glossy    omni nodes of glossy VPLs seen from at least kMirrorAngle (light_tree.h) off
+//   glossy    omni nodes of glossy VPLs seen from at least kMirrorAngles[k] (light_tree.h) off
 //             every light's mirror direction (their cone of mirror directions, widened)
-//             use the sum of the lights' off-mirror intensities (BSDF::max_f_cos_off_mirror:
+//             (the largest such k) use the sum of the lights' off-mirror intensities at that
+//             angle (BSDF::max_f_cos_off_mirror:
 //             microfacet D bounded beyond half that angle, Phong's lobe at that angle) —
 //             conservative; nodes whose receivers are near the mirror keep the peak bound.
 //   clamp     for oriented nodes, also <= f_max b I_C with f_max >= f_x (ρ/π for Lambertian
@@ -57,7 +58,11 @@ namespace ml {
 inline constexpr float kCosSlack = 1e-4f;
 inline constexpr float kDist2Slack = 1.f - 1e-5f;
 inline constexpr float kBoundSlack = 1.f + 1e-4f;
-inline const float kCosMirrorAngle = std::cos(kMirrorAngle);
+// The angles off the mirror direction of wo at which glossy receivers bound their lobe (a
+// lobe of roughness 0.1 falls ~30x by 12 degrees; a wide one needs the large angles).
+inline constexpr int kReceiverMirrorBands = 6;
+inline constexpr std::array<float, kReceiverMirrorBands> kReceiverMirrorAngles = {
+    2.f * kPi / 180.f, 4.f * kPi / 180.f, 8.f * kPi / 180.f, 16.f * kPi / 180.f, 32.f * kPi / 180.f, 64.f * kPi / 180.f};
 inline float widen_cos(float c) { return c <= -kCosSlack ? c : std::min(1.f, c + kCosSlack); }
 // cos(max(0, θ - β)) for cos θ = c and cos β = cos_half: the largest cosine between a
 // direction at angle θ from an axis and any direction of a cone of half-angle β around it
@@ -89,9 +94,14 @@ struct ReceiverBounds {
   Frame n_frame;        // its frame (max_cos_to_box)
   float m = 0;          // max_f_cos(wo)
   // Glossy reflect-only receivers: the mirror direction of wo (world; mirror_frame.n) and
-  // the bound of f |cos| at least kMirrorAngle away from it, used only when below m.
+  // in m_off[k] the bound of f |cos| at least kReceiverMirrorAngles[k] away from it (m_off[0]
+  // infinite: no off-mirror bound).
   Frame mirror_frame;
-  float m_off = kInfinity;
+  std::array<float, kReceiverMirrorBands> m_off = [] {
+    std::array<float, kReceiverMirrorBands> a{};
+    a.fill(kInfinity);
+    return a;
+  }();
   // Non-Lambertian reflect-only receivers: max_f_cos_grazing(wo, 2^-(k+1)) in m_grazing[k],
   // for nodes whose every direction has cos <= 2^-(k+1) (material_bound).
   static constexpr int kGrazingBands = 8;
