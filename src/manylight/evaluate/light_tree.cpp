@@ -234,19 +234,19 @@ struct LightTree::Builder {
         lo[d] = std::min(lo[d], v);
         hi[d] = std::max(hi[d], v);
       }
-    int axis = 0;
+    // The widest axis decides past kMedianDepth (deep, degenerate subtrees only).
+    int widest = 0;
     for (int d = 1; d < dims; ++d)
-      if (hi[d] - lo[d] > hi[axis] - lo[axis]) axis = d;
-    const float ext = hi[axis] - lo[axis];
+      if (hi[d] - lo[d] > hi[widest] - lo[widest]) widest = d;
     auto first = lights.begin() + long(begin), last = lights.begin() + long(end);
-    if (!(ext > 0.f)) return m / 2;  // every key equal: any balanced split is as good
+    if (!(hi[widest] - lo[widest] > 0.f)) return m / 2;  // every key equal: any balanced split is as good
     if (depth >= kMedianDepth) {
       std::nth_element(first, first + long(m / 2), last,
-                       [&](const TreeLight& a, const TreeLight& b) { return key(a, axis) < key(b, axis); });
+                       [&](const TreeLight& a, const TreeLight& b) { return key(a, widest) < key(b, widest); });
       return m / 2;
     }
-    auto bin_of = [&](const TreeLight& l) {
-      int b = int((key(l, axis) - lo[axis]) / ext * float(kBins));
+    auto bin_of = [&](const TreeLight& l, int axis) {
+      int b = int((key(l, axis) - lo[axis]) / (hi[axis] - lo[axis]) * float(kBins));
       return std::clamp(b, 0, kBins - 1);
     };
     struct Bin {
@@ -254,18 +254,8 @@ struct LightTree::Builder {
       double w = 0;
       size_t count = 0;
     };
-    Bin bins[kBins];
-    double total_w = 0;
-    for (size_t i = begin; i < end; ++i) {
-      const TreeLight& l = lights[i];
-      Bin& b = bins[bin_of(l)];
-      b.p.expand(l.p);
-      if (oriented) b.n.expand(l.n);
-      b.w += l.intensity.luminance();
-      ++b.count;
-      total_w += l.intensity.luminance();
-    }
-    const bool by_count = !(total_w > 0.0);  // all black: balance the counts instead
+    bool by_count = true;  // all black: balance the counts instead
+    for (size_t i = begin; i < end && by_count; ++i) by_count = !(lights[i].intensity.luminance() > 0.f);
     auto cost = [&](const Bin& b) {
       double w = by_count ? double(b.count) : b.w;
       double s = diag2(b.p);
@@ -275,30 +265,43 @@ struct LightTree::Builder {
       }
       return w * s;
     };
-    // Sweep: suffix sums from the right, then prefix from the left.
-    Bin right[kBins];
-    right[kBins - 1] = bins[kBins - 1];
-    for (int k = kBins - 2; k >= 0; --k) {
-      right[k] = bins[k];
-      right[k].p.expand(right[k + 1].p);
-      right[k].n.expand(right[k + 1].n);
-      right[k].w += right[k + 1].w;
-      right[k].count += right[k + 1].count;
-    }
-    Bin left;
+    // Every axis with an extent: binned sweep (suffix sums from the right, then prefix from
+    // the left) of the Lightcuts metric of the two halves; the cheapest axis and bin win.
     double best = kInfinity;
-    int best_k = -1;
-    for (int k = 0; k + 1 < kBins; ++k) {
-      left.p.expand(bins[k].p);
-      left.n.expand(bins[k].n);
-      left.w += bins[k].w;
-      left.count += bins[k].count;
-      if (left.count == 0 || right[k + 1].count == 0) continue;
-      double cst = cost(left) + cost(right[k + 1]);
-      if (cst < best) best = cst, best_k = k;
+    int best_k = -1, axis = widest;
+    for (int d = 0; d < dims; ++d) {
+      if (!(hi[d] - lo[d] > 0.f)) continue;
+      Bin bins[kBins];
+      for (size_t i = begin; i < end; ++i) {
+        const TreeLight& l = lights[i];
+        Bin& b = bins[bin_of(l, d)];
+        b.p.expand(l.p);
+        if (oriented) b.n.expand(l.n);
+        b.w += l.intensity.luminance();
+        ++b.count;
+      }
+      Bin right[kBins];
+      right[kBins - 1] = bins[kBins - 1];
+      for (int k = kBins - 2; k >= 0; --k) {
+        right[k] = bins[k];
+        right[k].p.expand(right[k + 1].p);
+        right[k].n.expand(right[k + 1].n);
+        right[k].w += right[k + 1].w;
+        right[k].count += right[k + 1].count;
+      }
+      Bin left;
+      for (int k = 0; k + 1 < kBins; ++k) {
+        left.p.expand(bins[k].p);
+        left.n.expand(bins[k].n);
+        left.w += bins[k].w;
+        left.count += bins[k].count;
+        if (left.count == 0 || right[k + 1].count == 0) continue;
+        double cst = cost(left) + cost(right[k + 1]);
+        if (cst < best) best = cst, best_k = k, axis = d;
+      }
     }
     if (best_k < 0) return m / 2;  // cannot happen with ext > 0; kept for safety
-    auto mid = std::partition(first, last, [&](const TreeLight& l) { return bin_of(l) <= best_k; });
+    auto mid = std::partition(first, last, [&](const TreeLight& l) { return bin_of(l, axis) <= best_k; });
     size_t ml = size_t(mid - first);
     return (ml == 0 || ml == m) ? m / 2 : ml;
   }
