@@ -70,7 +70,9 @@ inline std::vector<Receiver> camera_receivers(const Scene& s) {
 }
 
 // One receiver per pixel centre, for reconstruction cuts.
-inline ReceiverGrid camera_grid(const Scene& s) {
+// One receiver per pixel: through its centre, or (jitter_seed > 0) through a random point of it,
+// as another anti-aliasing sample would be.
+inline ReceiverGrid camera_grid(const Scene& s, uint64_t jitter_seed = 0) {
   ReceiverGrid g;
   g.width = s.film.width;
   g.height = s.film.height;
@@ -79,7 +81,12 @@ inline ReceiverGrid camera_grid(const Scene& s) {
   for (int y = 0; y < g.height; ++y)
     for (int x = 0; x < g.width; ++x) {
       const size_t p = size_t(y) * size_t(g.width) + size_t(x);
-      g.valid[p] = pixel_centre_receiver(s, x, y, g.receivers[p]) ? 1 : 0;
+      Vec2 at(float(x) + 0.5f, float(y) + 0.5f);
+      if (jitter_seed > 0) {
+        PCG32 rng(jitter_seed, p);
+        at = Vec2(float(x) + rng.next_float(), float(y) + rng.next_float());
+      }
+      g.valid[p] = film_receiver(s, at, g.receivers[p]) ? 1 : 0;
     }
   return g;
 }

@@ -140,6 +140,48 @@ TEST(LightcutsReconstruction, ClustersOccludedAtEveryCornerAreDiscardedInSponza)
   EXPECT_LT(r.mean_difference(), 0.02);
 }
 
+TEST(LightcutsReconstruction, FurtherSamplesPerPixelReuseTheFirstGridsSamples) {
+  // A second, jittered grid (another anti-aliasing sample) shaded against the first grid's
+  // samples needs far fewer full cuts than a reconstruction of its own, and still matches
+  // Lightcuts at its own receivers.
+  Scene s = cornell(64);
+  const VPLSet set = make_vpls(s, 3000, 6);
+  PointVPLKernel kernel(kInfinity, kInfinity);
+  kernel.prepare(s, set);
+  LightcutsEvaluator lc(LightcutsOptions{});
+  lc.prepare(s, set);
+  ReconstructionCuts rc(lc, ReconstructionOptions{});
+  const ReceiverGrid first = camera_grid(s), second = camera_grid(s, 7);
+  ReconstructionPlan plan;
+  ReconstructionCounts c_first, c_alone, c_again;
+  rc.shade(s, first, set, kernel, c_first, nullptr, &plan);
+  rc.shade(s, second, set, kernel, c_alone);
+  const std::vector<RGB> img = rc.shade_again(s, second, plan, set, kernel, c_again);
+  double diff = 0, total = 0;
+  ShadeCounts lc_counts;
+  EvalScratch scratch;
+  size_t valid = 0;
+  for (size_t p = 0; p < img.size(); ++p) {
+    if (!second.valid[p]) continue;
+    ++valid;
+    const double ref = lc.shade(s, second.receivers[p], set, kernel, scratch, lc_counts).luminance();
+    diff += std::abs(img[p].luminance() - ref);
+    total += ref;
+  }
+  const double rays_again = double(c_again.samples.shadow_rays + c_again.reconstructed.shadow_rays) / double(valid);
+  const double rays_lc = double(lc_counts.shadow_rays) / double(valid);
+  std::printf("[ reconstruction cuts ] second grid: %zu full cuts reusing the first grid's samples (%zu with samples of "
+              "its own); shadow rays per pixel %.1f (Lightcuts %.1f); mean difference %.4f\n",
+              c_again.sample_count, c_alone.sample_count, rays_again, rays_lc, diff / total);
+  EXPECT_EQ(c_again.sample_count + c_again.reconstructed_count, valid);
+  EXPECT_LT(c_again.sample_count, c_alone.sample_count / 3);
+  EXPECT_LT(rays_again, 0.5 * rays_lc);
+  EXPECT_LT(diff / total, 0.01);
+  // A plan of another size is refused.
+  Scene small = cornell(32);
+  EXPECT_THROW(rc.shade_again(small, camera_grid(small), plan, set, kernel, c_again), Error);
+}
+
 TEST(LightcutsReconstruction, BadOptionsAreErrors) {
   LightcutsEvaluator lc(LightcutsOptions{});
   for (ReconstructionOptions o : {ReconstructionOptions{0, 0.9f, 0.1f}, ReconstructionOptions{8, 1.5f, 0.1f},

@@ -1,8 +1,9 @@
 // Instant radiosity with reconstruction cuts (Walter et al. 2005, §5): the pass loop for
 // evaluator=lightcuts with reconstruction = spacing > 0. Sample index by sample index, every
 // pixel's camera path is traced to its receiver (the same random numbers as the per-pixel
-// loop: pixel_sampler(seed, pixel, sample)), the whole grid is shaded by ReconstructionCuts,
-// and each pixel adds L + beta * (VPL light) to the film. Deterministic for any thread count:
+// loop: pixel_sampler(seed, pixel, sample)), the whole grid is shaded by ReconstructionCuts
+// (the first sample index of the pass places the samples, the others shade against them), and
+// each pixel adds L + beta * (VPL light) to the film. Deterministic for any thread count:
 // pixels write only their own slots.
 #include <algorithm>
 
@@ -32,6 +33,7 @@ void InstantRadiosity::render_pass_reconstruction(const Scene& scene, const Rend
   std::vector<RGB> L(n), beta(n);
   ImageSampleSums sums(w, h);
   ReconstructionCounts rcounts;
+  ReconstructionPlan plan;
   for (int s = first_sample; s < first_sample + spp; ++s) {
     parallel_for(size_t(h), 1, [&](size_t y0, size_t y1) {
       for (size_t y = y0; y < y1; ++y) {
@@ -48,7 +50,10 @@ void InstantRadiosity::render_pass_reconstruction(const Scene& scene, const Rend
         counts.flush(stats);
       }
     });
-    std::vector<RGB> vpl_light = rc.shade(scene, grid, set, *kernel_, rcounts);
+    // The pass's first sample index places the samples; the others reuse them (Walter's
+    // eye rays of a pixel share one set of samples).
+    std::vector<RGB> vpl_light = s == first_sample ? rc.shade(scene, grid, set, *kernel_, rcounts, nullptr, &plan)
+                                                   : rc.shade_again(scene, grid, plan, set, *kernel_, rcounts);
     LocalCounts counts;
     for (size_t p = 0; p < n; ++p) {
       sums.add(p, grid.valid[p] ? L[p] + beta[p] * vpl_light[p] : L[p], counts);

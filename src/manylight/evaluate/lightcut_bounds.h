@@ -10,14 +10,16 @@
 //               (ρ/π) max(0, max cos) — exact for the box's directions when the normal is
 //               axis-aligned, else conservative (the box is rotated and re-boxed);
 //               any other BSDF: max_f_cos(wo) — conservative (the BSDF's own bound), and 0
-//               when it reflects only and the whole node lies below its hemisphere; glossy
-//               reflect-only receivers whose every direction toward the node is at least
-//               kReceiverMirrorAngles[k] off the mirror direction of wo get the smaller
-//               max_f_cos_off_mirror(wo, that angle) for the largest such k (conservative: the
-//               bound the glossy VPLs use, by reciprocity on the receiver's side); nodes nearly in the
-//               tangent plane (max cos <= 1/2) get max_f_cos_grazing(wo, c) for the smallest
-//               power of two c >= max cos, and min(that, max_f(wo) max cos) (conservative:
-//               lights on the receiver's own floor no longer bound by the lobe's peak).
+//               when it reflects only and the whole node lies below its hemisphere.
+//               Tighter, all conservative, for reflect-only glossy receivers:
+//               - off the mirror: when every direction toward the node is at least
+//                 kReceiverMirrorAngles[k] (2..64 degrees) off the mirror direction of wo,
+//                 max_f_cos_off_mirror(wo, that angle) for the largest such k (the bound the
+//                 glossy VPLs use, by reciprocity on the receiver's side);
+//               - grazing: when the node lies nearly in the tangent plane (max cos <= 1/2),
+//                 max_f_cos_grazing(wo, c) for the smallest power of two c >= max cos, and
+//                 max_f(wo) max cos (lights on the receiver's own floor are no longer bounded
+//                 by the lobe's peak).
 //   geometric G >= cos+(θ_y) / d^2 for oriented nodes: max over the box of the cosine to the
 //               normal cone (Walter's cone test, conservative) over the squared distance to
 //               the box (exact); 1 / d_min^2 for omni nodes (exact for the box); 1 for
@@ -29,12 +31,12 @@
 //             sphere_solid_angle_bound (exact for one sphere at the box's distance,
 //             conservative for a node). Point lights in the same node are covered too (its
 //             bound is at least 1/d²).
-//   glossy    omni nodes of glossy VPLs seen from at least kMirrorAngles[k] (light_tree.h) off
-//             every light's mirror direction (their cone of mirror directions, widened)
-//             (the largest such k) use the sum of the lights' off-mirror intensities at that
-//             angle (BSDF::max_f_cos_off_mirror:
-//             microfacet D bounded beyond half that angle, Phong's lobe at that angle) —
-//             conservative; nodes whose receivers are near the mirror keep the peak bound.
+//   glossy    omni nodes of glossy VPLs seen from at least kMirrorAngles[k] (light_tree.h;
+//             6..50 degrees) off every light's mirror direction (their cone of mirror
+//             directions, widened) use, for the largest such k, the sum of the lights'
+//             off-mirror intensities at that angle (BSDF::max_f_cos_off_mirror: microfacet D
+//             bounded beyond half that angle, Phong's lobe at that angle) — conservative;
+//             nodes whose receivers are near the mirror keep the peak bound.
 //   clamp     for oriented nodes, also <= f_max b I_C with f_max >= f_x (ρ/π for Lambertian
 //             receivers, exact; BSDF::max_f for the others, conservative), so that with a
 //             kernel that bounds G the bound is finite even inside the box, and Lightcuts

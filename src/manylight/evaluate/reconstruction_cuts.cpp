@@ -12,10 +12,6 @@ namespace ml {
 
 namespace {
 
-struct Block {
-  int x0, y0, x1, y1;  // inclusive corners
-};
-
 // The four corner samples' final cuts of one block, merged into one list sorted by node, with
 // prefix counts per corner, so that what the corners say about a subtree (a node range) takes
 // one binary search instead of eight (the queries were a quarter of a reconstructed pixel's
@@ -102,36 +98,97 @@ ReconstructionCuts::ReconstructionCuts(const LightcutsEvaluator& lightcuts, cons
   if (!(opt_.depth_ratio >= 0.f)) fail("reconstruction cuts: parameter 'depth_ratio' = {} must be >= 0", opt_.depth_ratio);
 }
 
-std::vector<RGB> ReconstructionCuts::shade(const Scene& scene, const ReceiverGrid& grid, const VPLSet& vpls,
-                                           const VPLKernel& kernel, ReconstructionCounts& counts,
-                                           std::vector<uint8_t>* is_sample) const {
+bool ReconstructionCuts::alike(const SurfaceInteraction& a, const SurfaceInteraction& o) const {
+  if (o.mesh != a.mesh || o.bsdf != a.bsdf || dot(o.ns(), a.ns()) < opt_.normal_cos) return false;
+  return std::abs(o.t - a.t) <= opt_.depth_ratio * std::max(o.t, a.t);
+}
+
+namespace {
+
+void merge_counts(ShadeCounts& into, const std::vector<ShadeCounts>& from) {
+  for (const ShadeCounts& c : from) {
+    into.shadow_rays += c.shadow_rays;
+    into.bounded_luminance += c.bounded_luminance;
+    into.unbounded_luminance += c.unbounded_luminance;
+    into.cut_size += c.cut_size;
+    into.max_cut_size = std::max(into.max_cut_size, c.max_cut_size);
+    into.discarded_clusters += c.discarded_clusters;
+    into.receivers += 1;
+  }
+}
+
+void check_grid(const ReceiverGrid& grid) {
   const int w = grid.width, h = grid.height;
   const size_t n = size_t(std::max(w, 0)) * size_t(std::max(h, 0));
   if (w < 1 || h < 1 || grid.receivers.size() != n || grid.valid.size() != n)
     fail("reconstruction cuts: a {}x{} grid needs {} receivers and flags, not {} and {}", w, h, n,
          grid.receivers.size(), grid.valid.size());
+}
+
+}  // namespace
+
+void ReconstructionCuts::shade_blocks(const Scene& scene, const ReceiverGrid& grid, const ReconstructionPlan& plan,
+                                      const std::vector<size_t>& pixels, const VPLSet& vpls, const VPLKernel& kernel, std::vector<RGB>& out,
+                                      std::vector<ShadeCounts>& counts) const {
+  const int w = plan.width;
   auto at = [w](int x, int y) { return size_t(y) * size_t(w) + size_t(x); };
+  // Pixels listed per block (counting sort by block), so that each block's hint is built once.
+  const size_t nb = plan.blocks.size();
+  std::vector<size_t> first(nb + 1, 0), by_block(pixels.size());
+  for (size_t p : pixels) ++first[size_t(plan.block_of[p]) + 1];
+  for (size_t i = 0; i < nb; ++i) first[i + 1] += first[i];
+  {
+    std::vector<size_t> fill(first.begin(), first.end() - 1);
+    for (size_t k = 0; k < pixels.size(); ++k) by_block[fill[size_t(plan.block_of[pixels[k]])]++] = k;
+  }
+  parallel_for(nb, 4, [&](size_t b0, size_t b1) {
+    for (size_t i = b0; i < b1; ++i) {
+      if (first[i] == first[i + 1]) continue;
+      const ReconstructionBlock& bl = plan.blocks[i];
+      std::array<const std::vector<CutRecord>*, 4> corners;
+      int c = 0;
+      for (size_t q : {at(bl.x0, bl.y0), at(bl.x1, bl.y0), at(bl.x0, bl.y1), at(bl.x1, bl.y1)})
+        corners[size_t(c++)] = &plan.cuts[size_t(plan.slot[q])];
+      BlockHint hint(lc_.tree(), corners);
+      for (size_t j = first[i]; j < first[i + 1]; ++j) {
+        const size_t k = by_block[j], p = pixels[k];
+        out[p] = lc_.shade_cut(scene, grid.receivers[p], vpls, kernel, counts[k], nullptr, &hint);
+      }
+    }
+  });
+}
+
+std::vector<RGB> ReconstructionCuts::shade(const Scene& scene, const ReceiverGrid& grid, const VPLSet& vpls,
+                                           const VPLKernel& kernel, ReconstructionCounts& counts,
+                                           std::vector<uint8_t>* is_sample, ReconstructionPlan* keep) const {
+  check_grid(grid);
+  const int w = grid.width, h = grid.height;
+  const size_t n = size_t(w) * size_t(h);
+  auto at = [w](int x, int y) { return size_t(y) * size_t(w) + size_t(x); };
+  ReconstructionPlan local;
+  ReconstructionPlan& plan = keep ? *keep : local;
+  plan = ReconstructionPlan{};
+  plan.width = w;
+  plan.height = h;
 
   // Image-space refinement: blocks whose corners differ are split, down to adjacent pixels.
   std::vector<uint8_t> sample(n, 0);
-  std::vector<Block> blocks;  // blocks whose corners agree: their other pixels are reconstructed
-  auto similar = [&](const Block& b) {
+  auto similar = [&](const ReconstructionBlock& b) {
     const size_t c[4] = {at(b.x0, b.y0), at(b.x1, b.y0), at(b.x0, b.y1), at(b.x1, b.y1)};
     for (size_t k : c)
       if (!grid.valid[k]) return false;
-    const SurfaceInteraction& a = grid.receivers[c[0]].si;
-    for (int k = 1; k < 4; ++k) {
-      const SurfaceInteraction& o = grid.receivers[c[k]].si;
-      if (o.mesh != a.mesh || o.bsdf != a.bsdf || dot(o.ns(), a.ns()) < opt_.normal_cos) return false;
-      if (std::abs(o.t - a.t) > opt_.depth_ratio * std::max(o.t, a.t)) return false;
-    }
+    for (int k = 1; k < 4; ++k)
+      if (!alike(grid.receivers[c[0]].si, grid.receivers[c[k]].si)) return false;
     return true;
   };
-  std::function<void(const Block&)> process = [&](const Block& b) {
+  std::function<void(const ReconstructionBlock&)> process = [&](const ReconstructionBlock& b) {
     for (size_t k : {at(b.x0, b.y0), at(b.x1, b.y0), at(b.x0, b.y1), at(b.x1, b.y1)}) sample[k] = 1;
-    if (b.x1 - b.x0 <= 1 && b.y1 - b.y0 <= 1) return;  // every pixel is a corner
+    if (b.x1 - b.x0 <= 1 && b.y1 - b.y0 <= 1) {  // every pixel is a corner
+      if (similar(b)) plan.blocks.push_back(b);   // kept for shade_again()'s receivers
+      return;
+    }
     if (similar(b)) {
-      blocks.push_back(b);
+      plan.blocks.push_back(b);
       return;
     }
     std::vector<int> xs{b.x0}, ys{b.y0};
@@ -140,87 +197,96 @@ std::vector<RGB> ReconstructionCuts::shade(const Scene& scene, const ReceiverGri
     xs.push_back(b.x1);
     ys.push_back(b.y1);
     for (size_t j = 0; j + 1 < ys.size(); ++j)
-      for (size_t i = 0; i + 1 < xs.size(); ++i) process(Block{xs[i], ys[j], xs[i + 1], ys[j + 1]});
+      for (size_t i = 0; i + 1 < xs.size(); ++i) process(ReconstructionBlock{xs[i], ys[j], xs[i + 1], ys[j + 1]});
   };
   const int s = opt_.spacing;
   for (int by = 0; by < std::max(h - 1, 1); by += s)
-    for (int bx = 0; bx < std::max(w - 1, 1); bx += s) process(Block{bx, by, std::min(bx + s, w - 1), std::min(by + s, h - 1)});
-  // Each non-corner pixel belongs to the first agreeing block that holds it.
-  std::vector<int32_t> owner(n, -1);
-  for (size_t i = 0; i < blocks.size(); ++i)
-    for (int y = blocks[i].y0; y <= blocks[i].y1; ++y)
-      for (int x = blocks[i].x0; x <= blocks[i].x1; ++x)
-        if (!sample[at(x, y)] && owner[at(x, y)] < 0) owner[at(x, y)] = int32_t(i);
+    for (int bx = 0; bx < std::max(w - 1, 1); bx += s)
+      process(ReconstructionBlock{bx, by, std::min(bx + s, w - 1), std::min(by + s, h - 1)});
+  // Each non-corner pixel belongs to the first agreeing block that holds it; each corner to
+  // the first agreeing block it is a corner of (what shade_again() borrows for it).
+  plan.block_of.assign(n, -1);
+  for (size_t i = 0; i < plan.blocks.size(); ++i) {
+    const ReconstructionBlock& b = plan.blocks[i];
+    for (int y = b.y0; y <= b.y1; ++y)
+      for (int x = b.x0; x <= b.x1; ++x) {
+        const bool corner = (x == b.x0 || x == b.x1) && (y == b.y0 || y == b.y1);
+        if (plan.block_of[at(x, y)] < 0 && (corner || !sample[at(x, y)])) plan.block_of[at(x, y)] = int32_t(i);
+      }
+  }
 
   std::vector<RGB> out(n);
   // Samples: full lightcuts, keeping their cuts.
   std::vector<size_t> samples, pixels;
-  std::vector<int32_t> slot(n, -1);
+  plan.slot.assign(n, -1);
   for (size_t p = 0; p < n; ++p) {
     if (!grid.valid[p]) continue;
+    if (plan.block_of[p] < 0) sample[p] = 1;  // (every non-corner pixel lies in an agreeing block)
     if (sample[p]) {
-      slot[p] = int32_t(samples.size());
+      plan.slot[p] = int32_t(samples.size());
       samples.push_back(p);
     } else {
       pixels.push_back(p);
     }
   }
-  std::vector<std::vector<CutRecord>> cuts(samples.size());
+  plan.cuts.resize(samples.size());
+  plan.surfaces.resize(samples.size());
   std::vector<ShadeCounts> sc(samples.size());
   parallel_for(samples.size(), 16, [&](size_t b, size_t e) {
     CutResult r;
     for (size_t k = b; k < e; ++k) {
       out[samples[k]] = lc_.shade_cut(scene, grid.receivers[samples[k]], vpls, kernel, sc[k], &r, nullptr);
-      cuts[k] = r.cut;
+      plan.cuts[k] = r.cut;
+      plan.surfaces[k] = grid.receivers[samples[k]].si;
     }
   });
-  // Every other pixel, block by block: its own cut, visibility from the block's corners
-  // where they agree. Pixels listed per block (counting sort by owner).
-  std::vector<size_t> first(blocks.size() + 1, 0), by_block(pixels.size());
-  for (size_t p : pixels)
-    if (owner[p] >= 0) ++first[size_t(owner[p]) + 1];
-  for (size_t i = 0; i < blocks.size(); ++i) first[i + 1] += first[i];
-  {
-    std::vector<size_t> fill(first.begin(), first.end() - 1);
-    for (size_t k = 0; k < pixels.size(); ++k)
-      if (owner[pixels[k]] >= 0) by_block[fill[size_t(owner[pixels[k]])]++] = k;
-  }
+  // Every other pixel lies in an agreeing block: its own cut, visibility from the block's
+  // corners where they agree.
   std::vector<ShadeCounts> pc(pixels.size());
-  parallel_for(blocks.size(), 4, [&](size_t b0, size_t b1) {
-    for (size_t i = b0; i < b1; ++i) {
-      if (first[i] == first[i + 1]) continue;
-      const Block& bl = blocks[i];
-      std::array<const std::vector<CutRecord>*, 4> corners;
-      int c = 0;
-      for (size_t q : {at(bl.x0, bl.y0), at(bl.x1, bl.y0), at(bl.x0, bl.y1), at(bl.x1, bl.y1)})
-        corners[size_t(c++)] = &cuts[size_t(slot[q])];
-      BlockHint hint(lc_.tree(), corners);
-      for (size_t j = first[i]; j < first[i + 1]; ++j) {
-        const size_t k = by_block[j], p = pixels[k];
-        out[p] = lc_.shade_cut(scene, grid.receivers[p], vpls, kernel, pc[k], nullptr, &hint);
-      }
-    }
-  });
-  // Every non-corner pixel lies in an agreeing block (`owner`); kept for safety.
-  for (size_t k = 0; k < pixels.size(); ++k)
-    if (owner[pixels[k]] < 0) out[pixels[k]] = lc_.shade_cut(scene, grid.receivers[pixels[k]], vpls, kernel, pc[k], nullptr, nullptr);
+  shade_blocks(scene, grid, plan, pixels, vpls, kernel, out, pc);
 
-  auto merge = [](ShadeCounts& into, const std::vector<ShadeCounts>& from) {
-    for (const ShadeCounts& c : from) {
-      into.shadow_rays += c.shadow_rays;
-      into.bounded_luminance += c.bounded_luminance;
-      into.unbounded_luminance += c.unbounded_luminance;
-      into.cut_size += c.cut_size;
-      into.max_cut_size = std::max(into.max_cut_size, c.max_cut_size);
-      into.discarded_clusters += c.discarded_clusters;
-      into.receivers += 1;
-    }
-  };
-  merge(counts.samples, sc);
-  merge(counts.reconstructed, pc);
+  merge_counts(counts.samples, sc);
+  merge_counts(counts.reconstructed, pc);
   counts.sample_count += samples.size();
   counts.reconstructed_count += pixels.size();
   if (is_sample) *is_sample = std::move(sample);
+  return out;
+}
+
+std::vector<RGB> ReconstructionCuts::shade_again(const Scene& scene, const ReceiverGrid& grid,
+                                                 const ReconstructionPlan& plan, const VPLSet& vpls,
+                                                 const VPLKernel& kernel, ReconstructionCounts& counts) const {
+  check_grid(grid);
+  if (grid.width != plan.width || grid.height != plan.height || plan.block_of.size() != grid.receivers.size())
+    fail("reconstruction cuts: a {}x{} grid cannot reuse the samples of a {}x{} one", grid.width, grid.height,
+         plan.width, plan.height);
+  const int w = grid.width;
+  const size_t n = grid.receivers.size();
+  auto at = [w](int x, int y) { return size_t(y) * size_t(w) + size_t(x); };
+  // A receiver borrows its block when it is alike all four corners; else it gets a full cut.
+  std::vector<size_t> full, pixels;
+  for (size_t p = 0; p < n; ++p) {
+    if (!grid.valid[p]) continue;
+    const int32_t b = plan.block_of[p];
+    bool ok = b >= 0;
+    if (ok) {
+      const ReconstructionBlock& bl = plan.blocks[size_t(b)];
+      for (size_t q : {at(bl.x0, bl.y0), at(bl.x1, bl.y0), at(bl.x0, bl.y1), at(bl.x1, bl.y1)})
+        ok = ok && alike(plan.surfaces[size_t(plan.slot[q])], grid.receivers[p].si);
+    }
+    (ok ? pixels : full).push_back(p);
+  }
+  std::vector<RGB> out(n);
+  std::vector<ShadeCounts> fc(full.size()), pc(pixels.size());
+  parallel_for(full.size(), 16, [&](size_t b, size_t e) {
+    for (size_t k = b; k < e; ++k)
+      out[full[k]] = lc_.shade_cut(scene, grid.receivers[full[k]], vpls, kernel, fc[k], nullptr, nullptr);
+  });
+  shade_blocks(scene, grid, plan, pixels, vpls, kernel, out, pc);
+  merge_counts(counts.samples, fc);
+  merge_counts(counts.reconstructed, pc);
+  counts.sample_count += full.size();
+  counts.reconstructed_count += pixels.size();
   return out;
 }
 

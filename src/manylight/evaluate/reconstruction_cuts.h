@@ -25,6 +25,12 @@
 // is missed. The samples' share of the pixels falls with resolution (Sponza, spacing 8: 61% at
 // 160x90, 40% at 320x180, 26% at 640x360), and so does the cost.
 //
+// Several anti-aliasing samples per pixel share one set of samples, as Walter's eye rays of a
+// pixel do: shade() keeps its decisions in a ReconstructionPlan, and shade_again() shades the
+// next grid of the same VPL set against the plan's corner cuts without computing new ones.
+// A receiver there borrows its block's corners when it matches all four of them (the test
+// above, receiver against corner); any other gets a full cut of its own.
+//
 // Parameters (ReconstructionOptions): spacing (8), normal_cos (0.9), depth_ratio (0.1).
 #pragma once
 #include <cstdint>
@@ -47,6 +53,23 @@ struct ReconstructionOptions {
   float depth_ratio = 0.1f;
 };
 
+// A block of pixels whose four corners (inclusive) agree.
+struct ReconstructionBlock {
+  int x0, y0, x1, y1;
+};
+
+// What shade() decided for one grid (see the file comment).
+struct ReconstructionPlan {
+  int width = 0, height = 0;
+  std::vector<ReconstructionBlock> blocks;
+  // Per pixel: the agreeing block the pixel lies in (for a sample, one it is a corner of), or -1.
+  std::vector<int32_t> block_of;
+  // Per pixel: its index among the samples, or -1; per sample: its final cut and its surface.
+  std::vector<int32_t> slot;
+  std::vector<std::vector<CutRecord>> cuts;
+  std::vector<SurfaceInteraction> surfaces;
+};
+
 struct ReconstructionCounts {
   ShadeCounts samples;        // the corner samples (full lightcuts)
   ShadeCounts reconstructed;  // every other valid pixel
@@ -59,11 +82,26 @@ class ReconstructionCuts {
   ReconstructionCuts(const LightcutsEvaluator& lightcuts, const ReconstructionOptions& opt);
   // Radiance at every pixel of the grid (black where invalid). The evaluator must have been
   // prepared with `vpls`. is_sample, when given, marks the pixels that were samples.
+  // plan, when given, receives what shade_again() needs.
   std::vector<RGB> shade(const Scene& scene, const ReceiverGrid& grid, const VPLSet& vpls, const VPLKernel& kernel,
-                         ReconstructionCounts& counts, std::vector<uint8_t>* is_sample = nullptr) const;
+                         ReconstructionCounts& counts, std::vector<uint8_t>* is_sample = nullptr,
+                         ReconstructionPlan* plan = nullptr) const;
+  // Another grid of the same size and VPL set shaded against `plan`'s samples (no new samples:
+  // pixels that match no block get full cuts, counted as samples). Throws ml::Error when the
+  // grid and the plan differ in size.
+  std::vector<RGB> shade_again(const Scene& scene, const ReceiverGrid& grid, const ReconstructionPlan& plan,
+                               const VPLSet& vpls, const VPLKernel& kernel, ReconstructionCounts& counts) const;
   const ReconstructionOptions& options() const { return opt_; }
 
  private:
+  // Corners a and b (or a receiver and a corner) are alike: same mesh and BSDF, shading normals
+  // and camera distances close.
+  bool alike(const SurfaceInteraction& a, const SurfaceInteraction& b) const;
+  // Shades every pixels[k] (each in plan.block_of's block) with its block's corner cuts as the
+  // hint, into out[pixels[k]] and counts[k].
+  void shade_blocks(const Scene& scene, const ReceiverGrid& grid, const ReconstructionPlan& plan,
+                    const std::vector<size_t>& pixels, const VPLSet& vpls, const VPLKernel& kernel,
+                    std::vector<RGB>& out, std::vector<ShadeCounts>& counts) const;
   const LightcutsEvaluator& lc_;
   ReconstructionOptions opt_;
 };
