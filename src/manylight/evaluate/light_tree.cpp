@@ -187,8 +187,12 @@ struct LightTree::Builder {
   uint64_t seed;
   float c;
 
+  // Oriented lights split by their normals too, glossy omni lights by their mirror directions.
+  static Vec3 direction(const TreeLight& l) {
+    return l.kind == LightTreeKind::Oriented ? l.n : l.has_mirror ? l.mirror : Vec3(0.f);
+  }
   float key(const TreeLight& l, int axis) const {
-    return axis < 3 ? l.p[axis] : c * l.n[axis - 3];
+    return axis < 3 ? l.p[axis] : c * direction(l)[axis - 3];
   }
 
   void leaf(uint32_t node, const TreeLight& l) {
@@ -224,7 +228,10 @@ struct LightTree::Builder {
   // Where to cut [begin, end): returns the size of the left part (0 < m_left < m).
   size_t split(size_t begin, size_t end, int depth) {
     const size_t m = end - begin;
-    const bool oriented = lights[begin].kind == LightTreeKind::Oriented;
+    // Six keys where a direction matters: oriented lights' normals, glossy lights' mirror
+    // directions (their off-mirror bounds need narrow mirror cones).
+    const bool oriented = lights[begin].kind == LightTreeKind::Oriented ||
+                          (!t.mirror_.empty() && lights[begin].kind == LightTreeKind::Omni);
     const int dims = oriented ? 6 : 3;
     float lo[6], hi[6];
     for (int d = 0; d < 6; ++d) lo[d] = kInfinity, hi[d] = -kInfinity;
@@ -276,7 +283,7 @@ struct LightTree::Builder {
         const TreeLight& l = lights[i];
         Bin& b = bins[bin_of(l, d)];
         b.p.expand(l.p);
-        if (oriented) b.n.expand(l.n);
+        if (oriented) b.n.expand(direction(l));
         b.w += l.intensity.luminance();
         ++b.count;
       }

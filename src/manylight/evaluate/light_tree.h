@@ -24,10 +24,13 @@
 //
 // Build (what we do instead of Walter's greedy bottom-up pairing, to stay O(n log n) and
 // parallel): top-down. At each node the lights' keys — position, plus c times the normal for
-// oriented lights (c = the diagonal of the lights' bounding box, Walter's scaling) — are binned
-// (16 bins) along the largest axis of their 6D bounding box, and the split minimising the sum
-// over both sides of the Lightcuts metric  I (diag^2 + c^2 (1 - cos half-angle)^2)  is taken
-// (the cone is estimated from the box of normals for this). Degenerate keys split in half;
+// oriented lights or the mirror direction for glossy omni lights (c = the diagonal of the
+// lights' bounding box, Walter's scaling) — are binned (16 bins) along each axis of their 3D
+// or 6D bounding box, and the axis and split minimising the sum over both sides of the
+// Lightcuts metric  I (diag^2 + c^2 (1 - cos half-angle)^2)  are taken (the cone is estimated
+// from the box of directions for this). Trying every axis instead of the widest costs twice
+// the build time and saves ~5% of the cut; mirror keys save ~9% of the Modern Hall's cut
+// (uncapped, 10^5 lights: 1968 -> 1798), because narrow mirror cones get off-mirror bounds. Degenerate keys split in half;
 // below depth 48 an object median guarantees O(log n) depth. Subtrees of >= 4096 lights are
 // built in parallel. Bounds are then computed bottom-up: box = union of child boxes, cone =
 // union of child cones (pbrt-v4's DirectionCone::Union, widened by a few ulps so that rounding
