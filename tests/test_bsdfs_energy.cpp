@@ -188,7 +188,8 @@ TEST(BsdfBounds, OffMirrorBoundHoldsAndIsTighterForGlossyLobes) {
   all.push_back({"roughconductor beckmann 0.05x0.2",
                  make_rough_conductor(MicrofacetType::Beckmann, 0.05f, 0.2f, RGB(0.2f), RGB(3.f), C(1.f))});
   all.push_back({"principled r=0.2", make_principled(C(0.8f), 0.5f, 0.2f, 0.5f)});
-  size_t tighter = 0;
+  size_t tighter = 0, with_lambert = 0;
+  all.push_back({"twosided roughplastic", make_twosided(make_rough_plastic(MicrofacetType::GGX, 0.1f, 1.5f, 1.f, C(0.5f), C(1.f), true))});
   for (auto& [name, b] : all)
     for (float th : {0.f, 30.f, 60.f, 85.f})
       for (float angle_deg : {10.f, 25.f, 60.f}) {
@@ -196,10 +197,14 @@ TEST(BsdfBounds, OffMirrorBoundHoldsAndIsTighterForGlossyLobes) {
         Vec3 wo = dir(th, 15.f);
         const Vec3 mirror(-wo.x, -wo.y, wo.z);
         const float bound = b->max_f_cos_off_mirror(ctx, wo, angle);
-        float seen = 0;
+        // The split bound: f |cos| <= A |cos| + B.
+        const float lambert = b->max_lambert_part(ctx, wo), lobe = b->max_lobe_f_cos_off_mirror(ctx, wo, angle);
+        float seen = 0, split_excess = 0;
         auto look = [&](const Vec3& wi) {
           if (!(length_squared(wi) > 0.f) || dot(wi, mirror) > std::cos(angle)) return;
-          seen = std::max(seen, b->f(ctx, wo, wi).max_component() * std::abs(wi.z));
+          const float fc = b->f(ctx, wo, wi).max_component() * std::abs(wi.z);
+          seen = std::max(seen, fc);
+          split_excess = std::max(split_excess, fc - (lambert * std::abs(wi.z) + lobe) * 1.0001f - 1e-7f);
         };
         for (int i = 0; i < 20000; ++i) look((i & 1) ? random_dir(rng) : draw(*b, ctx, wo, rng).wi);
         Frame f = Frame::from_normal(mirror);
@@ -208,10 +213,13 @@ TEST(BsdfBounds, OffMirrorBoundHoldsAndIsTighterForGlossyLobes) {
           look(f.to_world(Vec3(std::cos(phi) * std::sin(a), std::sin(phi) * std::sin(a), std::cos(a))));
         }
         EXPECT_LE(seen, bound * 1.0001f + 1e-7f) << name << " theta_o=" << th << " angle=" << angle_deg;
+        EXPECT_LE(split_excess, 0.f) << name << " theta_o=" << th << " angle=" << angle_deg << " (lambert + lobe split)";
+        if (lambert > 0.f) ++with_lambert;
         EXPECT_LE(bound, b->max_f_cos(ctx, wo) * 1.0001f) << name;
         if (bound < 0.5f * b->max_f_cos(ctx, wo)) ++tighter;
       }
   EXPECT_GT(tighter, 20u);  // the microfacet and Phong lobes gain from it
+  EXPECT_GT(with_lambert, 60u);  // diffuse, Phong, plastics and principled have a Lambertian part
 }
 
 TEST(BsdfBounds, GrazingAndMaxFBoundsHoldAndTightenGlossyLobes) {

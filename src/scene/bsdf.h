@@ -63,6 +63,18 @@ class BSDF {
     (void)angle;
     return max_f_cos(ctx, wo);
   }
+  // A split of the off-mirror bound into a Lambertian part and a lobe: for every wi,
+  //   f(wo, wi) <= max_lambert_part(wo) + g(wo, wi),  with g(wo, wi) |cos wi| bounded by
+  //   max_lobe_f_cos_off_mirror(wo, angle) for the wi at least `angle` from the mirror.
+  // A glossy VPL's bound toward a receiver is then A cos_y + B (Lightcuts: the Lambertian part
+  // keeps the cosine an oriented light has). Default: no Lambertian part, the whole bound.
+  virtual float max_lambert_part(const BSDFContext& ctx, const Vec3& wo) const {
+    (void)ctx, (void)wo;
+    return 0.f;
+  }
+  virtual float max_lobe_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const {
+    return max_f_cos_off_mirror(ctx, wo, angle);
+  }
   // Upper bound of f(wo, wi)*|cos(wi)| over the wi with |cos(wi)| <= cos_max: what a lobe
   // sends toward grazing directions (Lightcuts' bound for nodes nearly in the receiver's
   // tangent plane, such as lights on the same floor). Default: max_f_cos, true for any cos_max.

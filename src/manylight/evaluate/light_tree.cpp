@@ -59,8 +59,10 @@ TreeLight classify_vpl(const Scene& scene, const VPL& v, uint32_t index) {
         }
         t.has_mirror = true;
         t.mirror = normalize(Frame::from_normal(n).to_world(Vec3(-wl.x, -wl.y, wl.z)));
+        t.lambert = (v.flux * bsdf.max_lambert_part(ctx, wl)).luminance();
+        t.lobe_peak = (v.flux * bsdf.max_lobe_f_cos_off_mirror(ctx, wl, 0.f)).luminance();
         for (int k = 0; k < kMirrorLevels; ++k)
-          t.weight_off[size_t(k)] = (v.flux * bsdf.max_f_cos_off_mirror(ctx, wl, kMirrorAngles[size_t(k)])).luminance();
+          t.lobe_off[size_t(k)] = (v.flux * bsdf.max_lobe_f_cos_off_mirror(ctx, wl, kMirrorAngles[size_t(k)])).luminance();
       }
       break;
     }
@@ -219,8 +221,14 @@ struct LightTree::Builder {
       if (l.has_mirror) {
         m.axis = l.mirror;
         m.cos_half = 1.f;
-        m.weight_off = l.weight_off;
+        m.lobe_off = l.lobe_off;
+        m.lambert = l.lambert;
+        m.lobe_peak = l.lobe_peak;
         m.cos_limit = mirror_cos_limit(m.cos_half);
+      } else {
+        // No mirror (a point light): its whole weight is "lobe", at every angle.
+        m.lobe_off.fill(t.nodes_[node].weight);
+        m.lobe_peak = t.nodes_[node].weight;
       }
     }
   }
@@ -360,7 +368,9 @@ struct LightTree::Builder {
       MirrorCone& m = t.mirror_[node];
       m.axis = u.axis;
       m.cos_half = u.cos_half;
-      for (size_t k = 0; k < m.weight_off.size(); ++k) m.weight_off[k] = a.weight_off[k] + b.weight_off[k];
+      for (size_t k = 0; k < m.lobe_off.size(); ++k) m.lobe_off[k] = a.lobe_off[k] + b.lobe_off[k];
+      m.lambert = a.lambert + b.lambert;
+      m.lobe_peak = a.lobe_peak + b.lobe_peak;
       m.cos_limit = mirror_cos_limit(u.cos_half);
     }
   }

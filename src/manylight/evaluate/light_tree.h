@@ -75,12 +75,14 @@ struct TreeLight {
   // Omni lights that send nothing below the plane of n: Surface VPLs on reflect-only,
   // non-Lambertian BSDFs (f_y(wo, wi) = 0 when wo and wi are on opposite sides).
   bool hemisphere = false;
-  // Omni Surface VPLs: the mirror direction of the incident light (unit, world) and the
-  // luminance of the intensity bound for directions at least kMirrorAngles[k] away from it
-  // (BSDF::max_f_cos_off_mirror).
+  // Omni Surface VPLs: the mirror direction of the incident light (unit, world) and the split
+  // of their intensity bound (BSDF::max_lambert_part, max_lobe_f_cos_off_mirror), as
+  // luminances: toward a direction of emission cosine cos_y at least kMirrorAngles[k] off the
+  // mirror, f_y cos_y <= lambert cos_y + lobe_off[k] (lobe_peak at any angle).
   bool has_mirror = false;
   Vec3 mirror;
-  std::array<float, kMirrorLevels> weight_off{};
+  float lambert = 0.f, lobe_peak = 0.f;
+  std::array<float, kMirrorLevels> lobe_off{};
   LightTreeKind kind = LightTreeKind::Omni;
 };
 
@@ -136,15 +138,17 @@ class LightTree {
   float radius_max(uint32_t i) const { return rmax_.empty() ? 0.f : rmax_[i]; }
   bool has_radii() const { return !rmax_.empty(); }
   // Omni nodes of glossy VPLs: a cone holding every light's mirror direction (cos_half -1:
-  // none, e.g. a point light is below) and the summed luminance of their off-mirror
-  // intensities at each level. Stored only when some light has a mirror direction.
-  // cos_limit[k]: the cosine of the cone's half-angle plus kMirrorAngles[k] (receivers beyond
-  // it get weight_off[k]), or -2 where that angle reaches pi or there is no cone.
+  // none, e.g. a point light is below) and the sums of their lights' split intensities
+  // (TreeLight::lambert, lobe_peak, lobe_off). Stored only when some light has a mirror
+  // direction. cos_limit[k]: the cosine of the cone's half-angle plus kMirrorAngles[k]
+  // (receivers beyond it get lobe_off[k]), or -2 where that angle reaches pi or there is no
+  // cone. Point lights below add their whole weight to lobe_peak and lobe_off.
   struct MirrorCone {
     Vec3 axis;
     float cos_half = -1.f;
-    std::array<float, kMirrorLevels> weight_off{};
+    std::array<float, kMirrorLevels> lobe_off{};
     std::array<float, kMirrorLevels> cos_limit{-2.f, -2.f, -2.f, -2.f};
+    float lambert = 0.f, lobe_peak = 0.f;
   };
   bool has_mirror_cones() const { return !mirror_.empty(); }
   const MirrorCone& mirror_cone(uint32_t i) const { return mirror_[i]; }

@@ -155,8 +155,9 @@ MaterialBound material_bound(const ReceiverBounds& rb, const LightTree& tree, ui
   return mb;
 }
 
-float geometric_bound(const LightTree& tree, uint32_t node, const Vec3& x, float min_d2, bool spheres) {
+float geometric_bound(const LightTree& tree, uint32_t node, const Vec3& x, float min_d2, bool spheres, float* cos_out) {
   const LightTreeKind k = tree.kind(node);
+  if (cos_out) *cos_out = 1.f;
   if (k == LightTreeKind::Directional) return 1.f;
   const Vec3 &lo = tree.lo(node), &hi = tree.hi(node);
   float d2 = std::max(distance2_to_box(x, lo, hi) * kDist2Slack, min_d2);
@@ -172,6 +173,7 @@ float geometric_bound(const LightTree& tree, uint32_t node, const Vec3& x, float
     const float c = max_cos_to_box(tree.axis(node), x - hi - Vec3(rmax), x - lo + Vec3(rmax));
     cos_bound = std::max(0.f, widen_cos(widen_by_cone(c, cos_half)));
   }
+  if (cos_out) *cos_out = cos_bound;
   if (cos_bound == 0.f) return 0.f;
   if (k == LightTreeKind::Omni) return inv_d2;
   return cos_bound * inv_d2;
@@ -179,31 +181,39 @@ float geometric_bound(const LightTree& tree, uint32_t node, const Vec3& x, float
 
 namespace {
 
-// The node's weight, or its smaller off-mirror weight when every direction from its lights
-// (grown by the sphere radius) to x is at least kMirrorAngles[k] away from every light's
-// mirror direction, for the largest such k: angle(x - y_j, r_j) >= θ_min - θ_cone >= kMirrorAngles[k].
-float glossy_weight(const LightTree& tree, uint32_t node, const Vec3& x, bool spheres) {
+// The node's weight, or for omni nodes of glossy VPLs the smaller split bound
+//   lambert * cos_y + lobe,  lobe = lobe_off[k] for the largest k such that every direction
+// from its lights (grown by the sphere radius) to x is at least kMirrorAngles[k] away from
+// every light's mirror direction (angle(x - y_j, r_j) >= θ_min - θ_cone >= kMirrorAngles[k]),
+// else lobe_peak; cos_y: the node's emission cosine bound toward x (1 without a cone).
+float glossy_weight(const LightTree& tree, uint32_t node, const Vec3& x, bool spheres, float cos_y) {
   const float w = tree.weight(node);
   if (tree.kind(node) != LightTreeKind::Omni || !tree.has_mirror_cones()) return w;
   const LightTree::MirrorCone& m = tree.mirror_cone(node);
-  if (!(m.cos_limit[0] >= -1.f)) return w;
-  const Vec3 r(spheres ? tree.radius_max(node) : 0.f);
-  const float c = max_cos_to_box(m.axis, x - tree.hi(node) - r, x - tree.lo(node) + r);
-  const float cw = widen_cos(c);
-  for (int k = kMirrorLevels - 1; k >= 0; --k)
-    if (cw <= m.cos_limit[size_t(k)]) return std::min(w, m.weight_off[size_t(k)]);
-  return w;
+  float lobe = m.lobe_peak;
+  if (m.cos_limit[0] >= -1.f) {
+    const Vec3 r(spheres ? tree.radius_max(node) : 0.f);
+    const float cw = widen_cos(max_cos_to_box(m.axis, x - tree.hi(node) - r, x - tree.lo(node) + r));
+    for (int k = kMirrorLevels - 1; k >= 0; --k)
+      if (cw <= m.cos_limit[size_t(k)]) {
+        lobe = m.lobe_off[size_t(k)];
+        break;
+      }
+  }
+  return std::min(w, (m.lambert * cos_y + lobe) * kBoundSlack);
 }
 
 float bound_impl(const ReceiverBounds& rb, const LightTree& tree, uint32_t node, bool importance) {
-  const float w = glossy_weight(tree, node, rb.x, rb.spheres);
-  if (!(w > 0.f) || tree.min_depth(node) > rb.max_vpl_depth) return 0.f;
+  if (!(tree.weight(node) > 0.f) || tree.min_depth(node) > rb.max_vpl_depth) return 0.f;
   MaterialBound mb = material_bound(rb, tree, node);
   if (!(mb.f_cos > 0.f)) return 0.f;
   float min_d2 = 0.f;
   if (importance) min_d2 = 0.25f * length_squared(tree.hi(node) - tree.lo(node));
-  float g = geometric_bound(tree, node, rb.x, min_d2, rb.spheres);
+  float cos_y = 1.f;
+  float g = geometric_bound(tree, node, rb.x, min_d2, rb.spheres, &cos_y);
   if (!(g > 0.f)) return 0.f;
+  const float w = glossy_weight(tree, node, rb.x, rb.spheres, cos_y);
+  if (!(w > 0.f)) return 0.f;
   float term = mb.f_cos * g;
   // The kernel clamps G_b = min(cos_x cos_y / d^2, b) for surface and oriented VPLs only.
   if (tree.kind(node) == LightTreeKind::Oriented) term = std::min(term, mb.f_max * rb.g_bound);

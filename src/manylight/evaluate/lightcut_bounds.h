@@ -36,7 +36,10 @@
 //             directions, widened) use, for the largest such k, the sum of the lights'
 //             off-mirror intensities at that angle (BSDF::max_f_cos_off_mirror: microfacet D
 //             bounded beyond half that angle, Phong's lobe at that angle) — conservative;
-//             nodes whose receivers are near the mirror keep the peak bound.
+//             nodes whose receivers are near the mirror keep the peak bound. The lights'
+//             Lambertian parts are kept apart (BSDF::max_lambert_part) and scaled by the
+//             node's emission cosine bound, as an oriented node's: the bound is
+//             min(weight, lambert cos_y + lobe), the lobe at that angle or at its peak.
 //   clamp     for oriented nodes, also <= f_max b I_C with f_max >= f_x (ρ/π for Lambertian
 //             receivers, exact; BSDF::max_f for the others, conservative), so that with a
 //             kernel that bounds G the bound is finite even inside the box, and Lightcuts
@@ -130,7 +133,10 @@ struct MaterialBound {
 MaterialBound material_bound(const ReceiverBounds& rb, const LightTree& tree, uint32_t node);
 // G of the file comment. min_d2 > 0 replaces distances below sqrt(min_d2) (importance only).
 // `spheres`: use the node's radii (virtual spherical lights).
-float geometric_bound(const LightTree& tree, uint32_t node, const Vec3& x, float min_d2 = 0.f, bool spheres = false);
+// cos_out, when given, receives the emission cosine bound toward x (1 for directional nodes
+// and nodes without a cone), which omni nodes use only to cull.
+float geometric_bound(const LightTree& tree, uint32_t node, const Vec3& x, float min_d2 = 0.f, bool spheres = false,
+                      float* cos_out = nullptr);
 
 // lum(I_C) M G with the clamp: the bound on the luminance the node can send to the receiver.
 // 0 when the node is black, beyond the receiver's max_vpl_depth, or entirely behind it.

@@ -46,6 +46,8 @@ class Diffuse final : public BSDF {
     return wo.z > 0.f ? reflectance_->eval(ctx.uv).max_component() * kInvPi : 0.f;
   }
   float max_f(const BSDFContext& ctx, const Vec3& wo) const override { return max_f_cos(ctx, wo); }
+  float max_lambert_part(const BSDFContext& ctx, const Vec3& wo) const override { return max_f_cos(ctx, wo); }
+  float max_lobe_f_cos_off_mirror(const BSDFContext&, const Vec3&, float) const override { return 0.f; }
   float max_f_cos_grazing(const BSDFContext& ctx, const Vec3& wo, float cos_max) const override {
     return max_f_cos(ctx, wo) * std::clamp(cos_max, 0.f, 1.f);
   }

@@ -105,6 +105,16 @@ class Phong final : public BSDF {
     return std::min(full, off);
   }
 
+  // kd / pi, and the lobe at `angle` off its peak (cos_i <= 1).
+  float max_lambert_part(const BSDFContext& ctx, const Vec3& wo) const override {
+    return wo.z > 0.f ? kd_->eval(ctx.uv).max_component() * kInvPi * (1.f + 1e-4f) : 0.f;
+  }
+  float max_lobe_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const override {
+    if (wo.z <= 0.f) return 0.f;
+    const float a = std::max(0.f, angle);
+    const float lobe = a < 0.5f * kPi ? (n_ + 2.f) * kInv2Pi * std::pow(std::cos(a), n_) : 0.f;
+    return ks_->eval(ctx.uv).max_component() * lobe * (1.f + 1e-4f);
+  }
   // A wi with cos_i <= cos_max is at least theta_max - theta_o off the mirror direction, so
   // f cos_i <= cos_max (kd / pi + ks (n + 2) / (2 pi) cos^n(theta_max - theta_o)).
   float max_f_cos_grazing(const BSDFContext& ctx, const Vec3& wo, float cos_max) const override {

@@ -85,6 +85,9 @@ class Plastic final : public BSDF {
     float fo = fresnel_dielectric(wo.z, eta_), f0 = fresnel_dielectric(1.f, eta_);
     return base(ctx).max_component() * kInvPi * inv_eta2_ * (1.f - fo) * (1.f - f0);
   }
+  // f is the diffuse base only (the coating is a Dirac lobe): all of it is the Lambertian part.
+  float max_lambert_part(const BSDFContext& ctx, const Vec3& wo) const override { return max_f_cos(ctx, wo); }
+  float max_lobe_f_cos_off_mirror(const BSDFContext&, const Vec3&, float) const override { return 0.f; }
   // f itself peaks where max_f_cos does (1 - F(mu) is largest at mu = 1): exact.
   float max_f(const BSDFContext& ctx, const Vec3& wo) const override { return max_f_cos(ctx, wo); }
   float max_f_cos_grazing(const BSDFContext& ctx, const Vec3& wo, float cos_max) const override {

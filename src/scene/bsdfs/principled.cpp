@@ -123,6 +123,14 @@ class Principled final : public BSDF {
     if (wo.z <= 0.f) return 0.f;
     return fresnel_bound(ctx) * distr_.lobe_f(wo) + diffuse_f(ctx, wo);
   }
+  // The diffuse part's bound on f and the specular lobe alone.
+  float max_lambert_part(const BSDFContext& ctx, const Vec3& wo) const override {
+    return wo.z > 0.f ? diffuse_f(ctx, wo) : 0.f;
+  }
+  float max_lobe_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const override {
+    if (wo.z <= 0.f) return 0.f;
+    return fresnel_bound(ctx) * distr_.max_D_beyond(0.5f * angle) * distr_.G1(wo, Vec3(0, 0, 1)) / (4.f * wo.z);
+  }
   float fresnel_bound(const BSDFContext& ctx) const {
     return (1.f - metallic_) + metallic_ * std::max(1.f, base_->eval(ctx.uv).max_component());
   }

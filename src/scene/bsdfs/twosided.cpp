@@ -45,6 +45,12 @@ class TwoSided final : public BSDF {
   float max_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const override {
     return inner_->max_f_cos_off_mirror(ctx, wo.z < 0.f ? flip(wo) : wo, angle);
   }
+  float max_lambert_part(const BSDFContext& ctx, const Vec3& wo) const override {
+    return inner_->max_lambert_part(ctx, wo.z < 0.f ? flip(wo) : wo);
+  }
+  float max_lobe_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const override {
+    return inner_->max_lobe_f_cos_off_mirror(ctx, wo.z < 0.f ? flip(wo) : wo, angle);
+  }
   float max_f_cos_grazing(const BSDFContext& ctx, const Vec3& wo, float cos_max) const override {
     return inner_->max_f_cos_grazing(ctx, wo.z < 0.f ? flip(wo) : wo, cos_max);
   }
