@@ -28,19 +28,26 @@ inline Scene cornell(int size) {
 // The Cornell box with every kind of light and non-Lambertian surfaces, so that all three
 // trees and both material-bound branches are exercised: a Phong left wall, a rough gold tall
 // box, a point, a spot and a directional light and a constant environment.
-inline Scene mixed_scene(int size) {
+// The Cornell box with a Phong left wall and a rough-metal tall box, and (glossy_floor) a
+// rough-plastic floor and a principled short box too, plus delta and environment lights.
+inline Scene mixed_scene(int size, bool glossy_floor = false) {
   Scene s = load_scene(kBox);
   s.film.width = s.film.height = size;
-  int glossy = int(s.bsdfs.size()), metal = glossy + 1;
+  int glossy = int(s.bsdfs.size()), metal = glossy + 1, plastic = glossy + 2, principled = glossy + 3;
   s.bsdfs.push_back(make_phong(constant_texture(RGB(0.4f, 0.1f, 0.1f)), constant_texture(RGB(0.3f)), 30.f));
   s.bsdfs.push_back(make_rough_conductor(MicrofacetType::GGX, 0.3f, 0.3f, RGB(0.2f, 0.4f, 1.4f),
                                          RGB(3.9f, 2.4f, 1.6f), constant_texture(RGB(1.f))));
-  int changed = 0;
+  s.bsdfs.push_back(make_rough_plastic(MicrofacetType::GGX, 0.1f, 1.5f, 1.f, constant_texture(RGB(0.5f, 0.35f, 0.2f)),
+                                       constant_texture(RGB(1.f)), true));
+  s.bsdfs.push_back(make_principled(constant_texture(RGB(0.6f, 0.6f, 0.7f)), 0.7f, 0.25f, 0.5f));
+  int changed = 0, wanted = glossy_floor ? 4 : 2;
   for (TriangleMesh& m : s.meshes) {
     if (m.name.find("leftwall") != std::string::npos) m.bsdf = glossy, ++changed;
     if (m.name.find("tallbox") != std::string::npos) m.bsdf = metal, ++changed;
+    if (glossy_floor && m.name.find("floor") != std::string::npos) m.bsdf = plastic, ++changed;
+    if (glossy_floor && m.name.find("shortbox") != std::string::npos) m.bsdf = principled, ++changed;
   }
-  if (changed != 2) fail("mixed_scene: expected the leftwall and tallbox meshes, changed {}", changed);
+  if (changed != wanted) fail("mixed_scene: expected {} meshes to change, changed {}", wanted, changed);
   s.lights.push_back(make_point_light(Vec3(0.4f, 1.6f, 0.3f), RGB(0.5f, 0.4f, 0.3f)));
   s.lights.push_back(make_spot_light(Transform::lookat(Vec3(-0.4f, 1.9f, 0.2f), Vec3(-0.3f, 0.f, 0.1f), Vec3(0, 0, 1)),
                                      RGB(2.f), 30.f, 20.f));
@@ -69,7 +76,6 @@ inline std::vector<Receiver> camera_receivers(const Scene& s) {
   return out;
 }
 
-// One receiver per pixel centre, for reconstruction cuts.
 // One receiver per pixel: through its centre, or (jitter_seed > 0) through a random point of it,
 // as another anti-aliasing sample would be.
 inline ReceiverGrid camera_grid(const Scene& s, uint64_t jitter_seed = 0) {

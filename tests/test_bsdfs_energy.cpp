@@ -192,7 +192,7 @@ TEST(BsdfBounds, OffMirrorBoundHoldsAndIsTighterForGlossyLobes) {
   all.push_back({"twosided roughplastic", make_twosided(make_rough_plastic(MicrofacetType::GGX, 0.1f, 1.5f, 1.f, C(0.5f), C(1.f), true))});
   for (auto& [name, b] : all)
     for (float th : {0.f, 30.f, 60.f, 85.f})
-      for (float angle_deg : {10.f, 25.f, 60.f}) {
+      for (float angle_deg : {0.f, 6.f, 10.f, 25.f, 50.f, 60.f}) {
         const float angle = angle_deg * kPi / 180.f;
         Vec3 wo = dir(th, 15.f);
         const Vec3 mirror(-wo.x, -wo.y, wo.z);
@@ -215,7 +215,6 @@ TEST(BsdfBounds, OffMirrorBoundHoldsAndIsTighterForGlossyLobes) {
         EXPECT_LE(seen, bound * 1.0001f + 1e-7f) << name << " theta_o=" << th << " angle=" << angle_deg;
         EXPECT_LE(split_excess, 0.f) << name << " theta_o=" << th << " angle=" << angle_deg << " (lambert + lobe split)";
         if (lambert > 0.f) ++with_lambert;
-        EXPECT_LE(bound, b->max_f_cos(ctx, wo) * 1.0001f) << name;
         if (bound < 0.5f * b->max_f_cos(ctx, wo)) ++tighter;
       }
   EXPECT_GT(tighter, 20u);  // the microfacet and Phong lobes gain from it
@@ -266,7 +265,6 @@ TEST(BsdfBounds, GrazingAndMaxFBoundsHoldAndTightenGlossyLobes) {
             look(Vec3(r * std::cos(phi), r * std::sin(phi), z));
           }
         EXPECT_LE(seen, bound * 1.0001f + 1e-7f) << name << " theta_o=" << th << " cos_max=" << cos_max;
-        EXPECT_LE(bound, b->max_f_cos(ctx, wo) * 1.0001f) << name;
         if (cos_max == 0.05f && bound < 0.2f * b->max_f_cos(ctx, wo)) ++tighter;
       }
       EXPECT_LE(seen_f, fmax * 1.0001f) << name << " theta_o=" << th;

@@ -201,12 +201,21 @@ TEST(LightcutsBounds, MaxCosToBoxNeverBelowSampledPoints) {
   EXPECT_GT(checked, 90000);
 }
 
-TEST(LightcutsBounds, GeometricMaterialAndClusterBoundsAreNeverExceeded) {
-  // For every node of the three trees and receivers on Lambertian, Phong and rough-metal
-  // surfaces: each light's true geometric and material terms, random points (and normals)
-  // inside the node's box (and cone), and the sum of the kernel's values over the node, with
-  // and without a bound on G, against the bounds.
-  Scene s = mixed_scene(8);
+namespace {
+
+// What one run of check_bounds exercised.
+struct BoundsReport {
+  size_t lambertian = 0, glossy = 0, omni_cones = 0;
+  size_t off_mirror = 0;  // (glossy receiver, node) pairs bounded off the receiver's mirror direction
+  size_t below_peak = 0;  // pairs bounded below every off-mirror band and the peak (grazing, f_max cos)
+  double worst = 0;       // largest true / bound seen
+};
+
+// For every node of the three trees and receivers at every other pixel of `s`: each light's
+// true geometric and material terms, random points (and normals) inside the node's box (and
+// cone), and the sum of the kernel's values over the node, with and without a bound on G,
+// against the bounds (EXPECTs inside).
+BoundsReport check_bounds(const Scene& s) {
   VPLSet set = make_vpls(s, 300, 21);
   LightTree t;
   t.build(s, set, 2);
@@ -214,12 +223,13 @@ TEST(LightcutsBounds, GeometricMaterialAndClusterBoundsAreNeverExceeded) {
   std::vector<TreeLight> lights(set.size());
   for (uint32_t j = 0; j < set.size(); ++j) lights[j] = classify_vpl(s, set.vpls[j], j);
   std::vector<Receiver> receivers = camera_receivers(s);
-  ASSERT_GT(receivers.size(), 40u);
+  EXPECT_GT(receivers.size(), 40u);
   PointVPLKernel unbounded(kInfinity, kInfinity), bounded(2.f, kInfinity);
   PCG32 rng(3, 4);
-  size_t geo_checks = 0, mat_checks = 0, sum_checks = 0, finite = 0, lambertian = 0, glossy = 0, omni_cones = 0;
-  size_t off_mirror = 0;  // (glossy receiver, node) pairs bounded off the receiver's mirror direction
-  double worst = 0;  // largest true / bound seen
+  size_t geo_checks = 0, mat_checks = 0, sum_checks = 0, finite = 0;
+  BoundsReport rep;
+  size_t &lambertian = rep.lambertian, &glossy = rep.glossy, &omni_cones = rep.omni_cones, &off_mirror = rep.off_mirror;
+  double& worst = rep.worst;
   auto check = [&](double truth, double bound, const char* what, uint32_t node) {
     EXPECT_LE(truth, bound * (1.0 + 1e-5) + 1e-12) << what << " node " << node << " kind " << to_string(t.kind(node));
     if (bound > 0 && std::isfinite(bound)) worst = std::max(worst, truth / bound);
@@ -242,6 +252,9 @@ TEST(LightcutsBounds, GeometricMaterialAndClusterBoundsAreNeverExceeded) {
       if (mb.f_cos > 0.f && std::find(rb_unb.m_off.begin(), rb_unb.m_off.end(), mb.f_cos) != rb_unb.m_off.end() &&
           mb.f_cos < rb_unb.m)
         ++off_mirror;
+      if (mb.f_cos > 0.f && mb.f_cos < rb_unb.m &&
+          std::all_of(rb_unb.m_off.begin(), rb_unb.m_off.end(), [&](float m) { return mb.f_cos < m; }))
+        ++rep.below_peak;
       for (uint32_t j : below[i]) {
         const TreeLight& l = lights[j];
         Vec3 wi = kind == LightTreeKind::Directional ? l.p : normalize(l.p - x);
@@ -290,12 +303,32 @@ TEST(LightcutsBounds, GeometricMaterialAndClusterBoundsAreNeverExceeded) {
               "largest true/bound %.4f; %.1f%% of geometric bounds finite\n",
               geo_checks, mat_checks, sum_checks, lambertian, glossy, worst,
               100.0 * double(finite) / double(t.node_count() * ((receivers.size() + 1) / 2)));
-  EXPECT_GT(lambertian, 5u);
-  EXPECT_GT(glossy, 5u);
-  EXPECT_GT(worst, 0.5);  // the bounds are tight somewhere (leaves: exact)
-  EXPECT_GT(omni_cones, 100u);  // glossy VPLs' half-space cones were exercised
-  EXPECT_GT(off_mirror, 100u);  // and the receivers' off-mirror material bound
-  std::printf("[ bounds ] %zu receiver-node pairs used the off-mirror material bound\n", off_mirror);
+  std::printf("[ bounds ] %zu receiver-node pairs used the off-mirror material bound, %zu the grazing or f_max cos one\n",
+              off_mirror, rep.below_peak);
+  return rep;
+}
+
+}  // namespace
+
+TEST(LightcutsBounds, GeometricMaterialAndClusterBoundsAreNeverExceeded) {
+  // Receivers on Lambertian, Phong and rough-metal surfaces.
+  const BoundsReport r = check_bounds(mixed_scene(8));
+  EXPECT_GT(r.lambertian, 5u);
+  EXPECT_GT(r.glossy, 5u);
+  EXPECT_GT(r.worst, 0.5);        // the bounds are tight somewhere (leaves: exact)
+  EXPECT_GT(r.omni_cones, 100u);  // glossy VPLs' half-space cones were exercised
+  EXPECT_GT(r.off_mirror, 100u);  // and the receivers' off-mirror material bound
+}
+
+TEST(LightcutsBounds, BoundsHoldOnARoughPlasticFloorAndAPrincipledBox) {
+  // The same checks with the floor rough plastic and the short box principled: VPLs on the
+  // receiver's own floor (the grazing and f_max bounds), glossy VPLs with a Lambertian part
+  // (the lambert cos_y + lobe split) and the Fresnel-weighted D bound.
+  const BoundsReport r = check_bounds(mixed_scene(8, true));
+  EXPECT_GT(r.glossy, 12u);
+  EXPECT_GT(r.worst, 0.5);
+  EXPECT_GT(r.off_mirror, 100u);
+  EXPECT_GT(r.below_peak, 100u);
 }
 
 namespace {

@@ -177,9 +177,11 @@ TEST(LightcutsReconstruction, FurtherSamplesPerPixelReuseTheFirstGridsSamples) {
   EXPECT_LT(c_again.sample_count, c_alone.sample_count / 3);
   EXPECT_LT(rays_again, 0.5 * rays_lc);
   EXPECT_LT(diff / total, 0.01);
-  // A plan of another size is refused.
+  // A plan of another size, or of another VPL set, is refused.
   Scene small = cornell(32);
   EXPECT_THROW(rc.shade_again(small, camera_grid(small), plan, set, kernel, c_again), Error);
+  const VPLSet other = set;
+  EXPECT_THROW(rc.shade_again(s, second, plan, other, kernel, c_again), Error);
 }
 
 TEST(LightcutsReconstruction, BadOptionsAreErrors) {

@@ -108,6 +108,17 @@ TreeLight classify_vpl(const Scene& scene, const VPL& v, uint32_t index) {
     }
   }
   if (!t.intensity.is_finite() || t.intensity.has_negative()) t.intensity = RGB(0.f);
+  if (t.has_mirror) {
+    // The split bound must never be below the light's own weight's share: any unusable part
+    // makes it the whole weight, as lobe.
+    auto bad = [](float v) { return !(v >= 0.f) || !std::isfinite(v); };
+    const float w = t.intensity.luminance();
+    if (bad(t.lambert) || bad(t.lobe_peak) || std::any_of(t.lobe_off.begin(), t.lobe_off.end(), bad) || w == 0.f) {
+      t.lambert = 0.f;
+      t.lobe_peak = w;
+      t.lobe_off.fill(w);
+    }
+  }
   return t;
 }
 
@@ -233,14 +244,72 @@ struct LightTree::Builder {
     }
   }
 
+  int bin_of(const TreeLight& l, int axis, float lo, float hi) const {
+    return std::clamp(int((key(l, axis) - lo) / (hi - lo) * float(kBins)), 0, kBins - 1);
+  }
+
+  // The best split of [begin, end) along one key axis (extent [lo, hi], nonzero): a binned
+  // sweep (suffix sums from the right, then prefix from the left) of the Lightcuts metric of
+  // the two halves. bin: the last bin of the left half (-1 if none splits).
+  struct AxisSplit {
+    double cost = kInfinity;
+    int bin = -1;
+  };
+  AxisSplit sweep(size_t begin, size_t end, int axis, float lo, float hi, bool with_direction, bool by_count) const {
+    struct Bin {
+      AABB p, n;
+      double w = 0;
+      size_t count = 0;
+    };
+    auto cost = [&](const Bin& b) {
+      double w = by_count ? double(b.count) : b.w;
+      double s = diag2(b.p);
+      if (with_direction) {
+        double a = 1.0 - double(cone_cos_of_box(b.n));
+        s += double(c) * double(c) * a * a;
+      }
+      return w * s;
+    };
+    Bin bins[kBins];
+    for (size_t i = begin; i < end; ++i) {
+      const TreeLight& l = lights[i];
+      Bin& b = bins[bin_of(l, axis, lo, hi)];
+      b.p.expand(l.p);
+      if (with_direction) b.n.expand(direction(l));
+      b.w += l.intensity.luminance();
+      ++b.count;
+    }
+    Bin right[kBins];
+    right[kBins - 1] = bins[kBins - 1];
+    for (int k = kBins - 2; k >= 0; --k) {
+      right[k] = bins[k];
+      right[k].p.expand(right[k + 1].p);
+      right[k].n.expand(right[k + 1].n);
+      right[k].w += right[k + 1].w;
+      right[k].count += right[k + 1].count;
+    }
+    AxisSplit best;
+    Bin left;
+    for (int k = 0; k + 1 < kBins; ++k) {
+      left.p.expand(bins[k].p);
+      left.n.expand(bins[k].n);
+      left.w += bins[k].w;
+      left.count += bins[k].count;
+      if (left.count == 0 || right[k + 1].count == 0) continue;
+      const double cst = cost(left) + cost(right[k + 1]);
+      if (cst < best.cost) best = AxisSplit{cst, k};
+    }
+    return best;
+  }
+
   // Where to cut [begin, end): returns the size of the left part (0 < m_left < m).
   size_t split(size_t begin, size_t end, int depth) {
     const size_t m = end - begin;
     // Six keys where a direction matters: oriented lights' normals, glossy lights' mirror
     // directions (their off-mirror bounds need narrow mirror cones).
-    const bool oriented = lights[begin].kind == LightTreeKind::Oriented ||
-                          (!t.mirror_.empty() && lights[begin].kind == LightTreeKind::Omni);
-    const int dims = oriented ? 6 : 3;
+    const bool with_direction = lights[begin].kind == LightTreeKind::Oriented ||
+                                (!t.mirror_.empty() && lights[begin].kind == LightTreeKind::Omni);
+    const int dims = with_direction ? 6 : 3;
     float lo[6], hi[6];
     for (int d = 0; d < 6; ++d) lo[d] = kInfinity, hi[d] = -kInfinity;
     for (size_t i = begin; i < end; ++i)
@@ -260,63 +329,19 @@ struct LightTree::Builder {
                        [&](const TreeLight& a, const TreeLight& b) { return key(a, widest) < key(b, widest); });
       return m / 2;
     }
-    auto bin_of = [&](const TreeLight& l, int axis) {
-      int b = int((key(l, axis) - lo[axis]) / (hi[axis] - lo[axis]) * float(kBins));
-      return std::clamp(b, 0, kBins - 1);
-    };
-    struct Bin {
-      AABB p, n;
-      double w = 0;
-      size_t count = 0;
-    };
     bool by_count = true;  // all black: balance the counts instead
     for (size_t i = begin; i < end && by_count; ++i) by_count = !(lights[i].intensity.luminance() > 0.f);
-    auto cost = [&](const Bin& b) {
-      double w = by_count ? double(b.count) : b.w;
-      double s = diag2(b.p);
-      if (oriented) {
-        double a = 1.0 - double(cone_cos_of_box(b.n));
-        s += double(c) * double(c) * a * a;
-      }
-      return w * s;
-    };
-    // Every axis with an extent: binned sweep (suffix sums from the right, then prefix from
-    // the left) of the Lightcuts metric of the two halves; the cheapest axis and bin win.
+    // Every axis with an extent; the cheapest axis and bin win.
     double best = kInfinity;
     int best_k = -1, axis = widest;
     for (int d = 0; d < dims; ++d) {
       if (!(hi[d] - lo[d] > 0.f)) continue;
-      Bin bins[kBins];
-      for (size_t i = begin; i < end; ++i) {
-        const TreeLight& l = lights[i];
-        Bin& b = bins[bin_of(l, d)];
-        b.p.expand(l.p);
-        if (oriented) b.n.expand(direction(l));
-        b.w += l.intensity.luminance();
-        ++b.count;
-      }
-      Bin right[kBins];
-      right[kBins - 1] = bins[kBins - 1];
-      for (int k = kBins - 2; k >= 0; --k) {
-        right[k] = bins[k];
-        right[k].p.expand(right[k + 1].p);
-        right[k].n.expand(right[k + 1].n);
-        right[k].w += right[k + 1].w;
-        right[k].count += right[k + 1].count;
-      }
-      Bin left;
-      for (int k = 0; k + 1 < kBins; ++k) {
-        left.p.expand(bins[k].p);
-        left.n.expand(bins[k].n);
-        left.w += bins[k].w;
-        left.count += bins[k].count;
-        if (left.count == 0 || right[k + 1].count == 0) continue;
-        double cst = cost(left) + cost(right[k + 1]);
-        if (cst < best) best = cst, best_k = k, axis = d;
-      }
+      const AxisSplit sp = sweep(begin, end, d, lo[d], hi[d], with_direction, by_count);
+      if (sp.bin >= 0 && sp.cost < best) best = sp.cost, best_k = sp.bin, axis = d;
     }
-    if (best_k < 0) return m / 2;  // cannot happen with ext > 0; kept for safety
-    auto mid = std::partition(first, last, [&](const TreeLight& l) { return bin_of(l, axis) <= best_k; });
+    if (best_k < 0) return m / 2;  // cannot happen: the widest axis has an extent; kept for safety
+    auto mid =
+        std::partition(first, last, [&](const TreeLight& l) { return bin_of(l, axis, lo[axis], hi[axis]) <= best_k; });
     size_t ml = size_t(mid - first);
     return (ml == 0 || ml == m) ? m / 2 : ml;
   }

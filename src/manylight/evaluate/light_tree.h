@@ -62,6 +62,12 @@ enum class LightTreeKind : uint8_t { Omni = 0, Oriented = 1, Directional = 2 };
 inline constexpr int kMirrorLevels = 4;
 inline constexpr std::array<float, kMirrorLevels> kMirrorAngles = {0.105f, 0.209f, 0.436f, 0.873f};  // 6, 12, 25, 50 deg
 inline constexpr int kLightTreeKinds = 3;
+// An array of the mirror levels with every entry v.
+constexpr std::array<float, kMirrorLevels> mirror_levels_filled(float v) {
+  std::array<float, kMirrorLevels> a{};
+  a.fill(v);
+  return a;
+}
 const char* to_string(LightTreeKind k);
 
 // One VPL as the tree sees it.
@@ -81,8 +87,8 @@ struct TreeLight {
   // mirror, f_y cos_y <= lambert cos_y + lobe_off[k] (lobe_peak at any angle).
   bool has_mirror = false;
   Vec3 mirror;
-  float lambert = 0.f, lobe_peak = 0.f;
-  std::array<float, kMirrorLevels> lobe_off{};
+  float lambert = 0.f, lobe_peak = kInfinity;  // unset lobes bound nothing (min with the weight)
+  std::array<float, kMirrorLevels> lobe_off = mirror_levels_filled(kInfinity);
   LightTreeKind kind = LightTreeKind::Omni;
 };
 
@@ -146,9 +152,9 @@ class LightTree {
   struct MirrorCone {
     Vec3 axis;
     float cos_half = -1.f;
-    std::array<float, kMirrorLevels> lobe_off{};
-    std::array<float, kMirrorLevels> cos_limit{-2.f, -2.f, -2.f, -2.f};
-    float lambert = 0.f, lobe_peak = 0.f;
+    std::array<float, kMirrorLevels> lobe_off = mirror_levels_filled(kInfinity);
+    std::array<float, kMirrorLevels> cos_limit = mirror_levels_filled(-2.f);
+    float lambert = 0.f, lobe_peak = kInfinity;
   };
   bool has_mirror_cones() const { return !mirror_.empty(); }
   const MirrorCone& mirror_cone(uint32_t i) const { return mirror_[i]; }

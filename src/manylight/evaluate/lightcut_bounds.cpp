@@ -9,6 +9,15 @@
 namespace ml {
 
 namespace {
+
+// The largest k with c <= limits[k] (limits falling with k: wider angles), or -1.
+template <size_t N>
+int widest_band(const std::array<float, N>& limits, float c) {
+  for (int k = int(N) - 1; k >= 0; --k)
+    if (c <= limits[size_t(k)]) return k;
+  return -1;
+}
+
 const std::array<float, kReceiverMirrorBands> kReceiverMirrorCos = [] {
   std::array<float, kReceiverMirrorBands> c{};
   for (size_t k = 0; k < c.size(); ++k) c[k] = std::cos(kReceiverMirrorAngles[k]);
@@ -73,8 +82,10 @@ ReceiverBounds make_receiver_bounds(const Receiver& r, float g_bound) {
   if (!std::isfinite(rb.m)) rb.m = kInfinity;
   rb.reflect_only = !(bsdf.lobes() & kLobeTransmission);
   if (!rb.lambertian && rb.reflect_only && rb.m > 0.f) {
-    for (int k = 0; k < kReceiverMirrorBands; ++k)
-      rb.m_off[size_t(k)] = std::min(rb.m, std::max(0.f, bsdf.max_f_cos_off_mirror(r.ctx, r.wo, kReceiverMirrorAngles[size_t(k)])));
+    for (int k = 0; k < kReceiverMirrorBands; ++k) {
+      const float off = bsdf.max_f_cos_off_mirror(r.ctx, r.wo, kReceiverMirrorAngles[size_t(k)]);
+      rb.m_off[size_t(k)] = std::min(rb.m, std::max(0.f, off));
+    }
     // The mirror direction is the same about ns and -ns: no side to pick.
     if (rb.m_off.back() < rb.m)
       rb.mirror_frame = Frame::from_normal(normalize(r.si.shading.to_world(Vec3(-r.wo.x, -r.wo.y, r.wo.z))));
@@ -86,8 +97,10 @@ ReceiverBounds make_receiver_bounds(const Receiver& r, float g_bound) {
   } else if (rb.reflect_only && rb.m > 0.f) {
     rb.f_max = std::max(0.f, bsdf.max_f(r.ctx, r.wo));
     if (!std::isfinite(rb.f_max)) rb.f_max = kInfinity;
-    for (int k = 0; k < ReceiverBounds::kGrazingBands; ++k)
-      rb.m_grazing[size_t(k)] = std::min(rb.m, std::max(0.f, bsdf.max_f_cos_grazing(r.ctx, r.wo, std::ldexp(1.f, -(k + 1)))));
+    for (int k = 0; k < ReceiverBounds::kGrazingBands; ++k) {
+      const float graze = bsdf.max_f_cos_grazing(r.ctx, r.wo, std::ldexp(1.f, -(k + 1)));
+      rb.m_grazing[size_t(k)] = std::min(rb.m, std::max(0.f, graze));
+    }
     rb.grazing = true;
   }
   rb.max_vpl_depth = r.max_vpl_depth;
@@ -135,18 +148,16 @@ MaterialBound material_bound(const ReceiverBounds& rb, const LightTree& tree, ui
     if (rb.m_off.back() < rb.m) {
       // The largest band angle the node's directions all keep from the mirror direction.
       const float c = widen_cos(max_cos_to_box(rb.mirror_frame, lo, hi));
-      for (int k = kReceiverMirrorBands - 1; k >= 0; --k)
-        if (c <= kReceiverMirrorCos[size_t(k)]) {
-          mb.f_cos = std::min(mb.f_cos, rb.m_off[size_t(k)]);
-          break;
-        }
+      const int k = widest_band(kReceiverMirrorCos, c);
+      if (k >= 0) mb.f_cos = std::min(mb.f_cos, rb.m_off[size_t(k)]);
     }
     if (rb.grazing && cmax < 0.5f) {
-      // The band of the smallest 2^-(k+1) >= cmax: cmax = frac 2^e with frac in [1/2, 1).
+      // A band 2^-(k+1) >= cmax: with cmax = frac 2^e, frac in [1/2, 1), k = -e - 1 gives
+      // 2^e > cmax (the smallest such power unless cmax is one itself); cmax < 1/2: k >= 0.
       int e = 0;
       std::frexp(cmax, &e);
       const int k = std::min(-e - 1, ReceiverBounds::kGrazingBands - 1);
-      if (k >= 0) mb.f_cos = std::min(mb.f_cos, rb.m_grazing[size_t(k)]);
+      mb.f_cos = std::min(mb.f_cos, rb.m_grazing[size_t(k)]);
     }
     mb.f_cos = std::min(mb.f_cos, rb.f_max * cmax);
   } else {
@@ -194,11 +205,8 @@ float glossy_weight(const LightTree& tree, uint32_t node, const Vec3& x, bool sp
   if (m.cos_limit[0] >= -1.f) {
     const Vec3 r(spheres ? tree.radius_max(node) : 0.f);
     const float cw = widen_cos(max_cos_to_box(m.axis, x - tree.hi(node) - r, x - tree.lo(node) + r));
-    for (int k = kMirrorLevels - 1; k >= 0; --k)
-      if (cw <= m.cos_limit[size_t(k)]) {
-        lobe = m.lobe_off[size_t(k)];
-        break;
-      }
+    const int k = widest_band(m.cos_limit, cw);
+    if (k >= 0) lobe = m.lobe_off[size_t(k)];
   }
   return std::min(w, (m.lambert * cos_y + lobe) * kBoundSlack);
 }

@@ -99,8 +99,8 @@ struct ReceiverBounds {
   Frame n_frame;        // its frame (max_cos_to_box)
   float m = 0;          // max_f_cos(wo)
   // Glossy reflect-only receivers: the mirror direction of wo (world; mirror_frame.n) and
-  // in m_off[k] the bound of f |cos| at least kReceiverMirrorAngles[k] away from it (m_off[0]
-  // infinite: no off-mirror bound).
+  // in m_off[k] the bound of f |cos| at least kReceiverMirrorAngles[k] away from it (every
+  // entry infinite: no off-mirror bound).
   Frame mirror_frame;
   std::array<float, kReceiverMirrorBands> m_off = [] {
     std::array<float, kReceiverMirrorBands> a{};
@@ -108,9 +108,13 @@ struct ReceiverBounds {
     return a;
   }();
   // Non-Lambertian reflect-only receivers: max_f_cos_grazing(wo, 2^-(k+1)) in m_grazing[k],
-  // for nodes whose every direction has cos <= 2^-(k+1) (material_bound).
+  // for nodes whose every direction has cos <= 2^-(k+1) (material_bound; used when grazing).
   static constexpr int kGrazingBands = 8;
-  std::array<float, kGrazingBands> m_grazing{};
+  std::array<float, kGrazingBands> m_grazing = [] {
+    std::array<float, kGrazingBands> a{};
+    a.fill(kInfinity);
+    return a;
+  }();
   bool grazing = false;
   float f_max = kInfinity;  // >= f(wo, wi) for every wi (BSDF::max_f; ρ/π when Lambertian)
   bool lambertian = false;
@@ -134,7 +138,8 @@ MaterialBound material_bound(const ReceiverBounds& rb, const LightTree& tree, ui
 // G of the file comment. min_d2 > 0 replaces distances below sqrt(min_d2) (importance only).
 // `spheres`: use the node's radii (virtual spherical lights).
 // cos_out, when given, receives the emission cosine bound toward x (1 for directional nodes
-// and nodes without a cone), which omni nodes use only to cull.
+// and nodes without a cone); omni nodes cull with it here, and glossy ones scale their
+// Lambertian part by it (cluster_bound).
 float geometric_bound(const LightTree& tree, uint32_t node, const Vec3& x, float min_d2 = 0.f, bool spheres = false,
                       float* cos_out = nullptr);
 

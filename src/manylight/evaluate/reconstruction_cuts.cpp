@@ -105,6 +105,12 @@ bool ReconstructionCuts::alike(const SurfaceInteraction& a, const SurfaceInterac
 
 namespace {
 
+// The pixel indices of a block's four corners in a row-major image `width` pixels wide.
+std::array<size_t, 4> corner_pixels(const ReconstructionBlock& b, int width) {
+  auto at = [width](int x, int y) { return size_t(y) * size_t(width) + size_t(x); };
+  return {at(b.x0, b.y0), at(b.x1, b.y0), at(b.x0, b.y1), at(b.x1, b.y1)};
+}
+
 void merge_counts(ShadeCounts& into, const std::vector<ShadeCounts>& from) {
   for (const ShadeCounts& c : from) {
     into.shadow_rays += c.shadow_rays;
@@ -128,14 +134,16 @@ void check_grid(const ReceiverGrid& grid) {
 }  // namespace
 
 void ReconstructionCuts::shade_blocks(const Scene& scene, const ReceiverGrid& grid, const ReconstructionPlan& plan,
-                                      const std::vector<size_t>& pixels, const VPLSet& vpls, const VPLKernel& kernel, std::vector<RGB>& out,
+                                      const std::vector<size_t>& pixels, const VPLSet& vpls, const VPLKernel& kernel,
+                                      std::vector<RGB>& out,
                                       std::vector<ShadeCounts>& counts) const {
-  const int w = plan.width;
-  auto at = [w](int x, int y) { return size_t(y) * size_t(w) + size_t(x); };
   // Pixels listed per block (counting sort by block), so that each block's hint is built once.
   const size_t nb = plan.blocks.size();
   std::vector<size_t> first(nb + 1, 0), by_block(pixels.size());
-  for (size_t p : pixels) ++first[size_t(plan.block_of[p]) + 1];
+  for (size_t p : pixels) {
+    if (plan.block_of[p] < 0) fail("reconstruction cuts: pixel {} has no block (internal error)", p);
+    ++first[size_t(plan.block_of[p]) + 1];
+  }
   for (size_t i = 0; i < nb; ++i) first[i + 1] += first[i];
   {
     std::vector<size_t> fill(first.begin(), first.end() - 1);
@@ -144,10 +152,9 @@ void ReconstructionCuts::shade_blocks(const Scene& scene, const ReceiverGrid& gr
   parallel_for(nb, 4, [&](size_t b0, size_t b1) {
     for (size_t i = b0; i < b1; ++i) {
       if (first[i] == first[i + 1]) continue;
-      const ReconstructionBlock& bl = plan.blocks[i];
       std::array<const std::vector<CutRecord>*, 4> corners;
       int c = 0;
-      for (size_t q : {at(bl.x0, bl.y0), at(bl.x1, bl.y0), at(bl.x0, bl.y1), at(bl.x1, bl.y1)})
+      for (size_t q : corner_pixels(plan.blocks[i], plan.width))
         corners[size_t(c++)] = &plan.cuts[size_t(plan.slot[q])];
       BlockHint hint(lc_.tree(), corners);
       for (size_t j = first[i]; j < first[i + 1]; ++j) {
@@ -170,11 +177,13 @@ std::vector<RGB> ReconstructionCuts::shade(const Scene& scene, const ReceiverGri
   plan = ReconstructionPlan{};
   plan.width = w;
   plan.height = h;
+  plan.vpls = &vpls;
+  plan.vpl_count = vpls.size();
 
   // Image-space refinement: blocks whose corners differ are split, down to adjacent pixels.
   std::vector<uint8_t> sample(n, 0);
   auto similar = [&](const ReconstructionBlock& b) {
-    const size_t c[4] = {at(b.x0, b.y0), at(b.x1, b.y0), at(b.x0, b.y1), at(b.x1, b.y1)};
+    const std::array<size_t, 4> c = corner_pixels(b, w);
     for (size_t k : c)
       if (!grid.valid[k]) return false;
     for (int k = 1; k < 4; ++k)
@@ -182,7 +191,7 @@ std::vector<RGB> ReconstructionCuts::shade(const Scene& scene, const ReceiverGri
     return true;
   };
   std::function<void(const ReconstructionBlock&)> process = [&](const ReconstructionBlock& b) {
-    for (size_t k : {at(b.x0, b.y0), at(b.x1, b.y0), at(b.x0, b.y1), at(b.x1, b.y1)}) sample[k] = 1;
+    for (size_t k : corner_pixels(b, w)) sample[k] = 1;
     if (b.x1 - b.x0 <= 1 && b.y1 - b.y0 <= 1) {  // every pixel is a corner
       if (similar(b)) plan.blocks.push_back(b);   // kept for shade_again()'s receivers
       return;
@@ -260,9 +269,11 @@ std::vector<RGB> ReconstructionCuts::shade_again(const Scene& scene, const Recei
   if (grid.width != plan.width || grid.height != plan.height || plan.block_of.size() != grid.receivers.size())
     fail("reconstruction cuts: a {}x{} grid cannot reuse the samples of a {}x{} one", grid.width, grid.height,
          plan.width, plan.height);
-  const int w = grid.width;
+  // The corner cuts name nodes of the tree built over the plan's VPL set.
+  if (&vpls != plan.vpls || vpls.size() != plan.vpl_count)
+    fail("reconstruction cuts: the samples were taken with another VPL set ({} VPLs, not {})", plan.vpl_count,
+         vpls.size());
   const size_t n = grid.receivers.size();
-  auto at = [w](int x, int y) { return size_t(y) * size_t(w) + size_t(x); };
   // A receiver borrows its block when it is alike all four corners; else it gets a full cut.
   std::vector<size_t> full, pixels;
   for (size_t p = 0; p < n; ++p) {
@@ -270,8 +281,7 @@ std::vector<RGB> ReconstructionCuts::shade_again(const Scene& scene, const Recei
     const int32_t b = plan.block_of[p];
     bool ok = b >= 0;
     if (ok) {
-      const ReconstructionBlock& bl = plan.blocks[size_t(b)];
-      for (size_t q : {at(bl.x0, bl.y0), at(bl.x1, bl.y0), at(bl.x0, bl.y1), at(bl.x1, bl.y1)})
+      for (size_t q : corner_pixels(plan.blocks[size_t(b)], plan.width))
         ok = ok && alike(plan.surfaces[size_t(plan.slot[q])], grid.receivers[p].si);
     }
     (ok ? pixels : full).push_back(p);

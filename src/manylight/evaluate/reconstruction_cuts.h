@@ -61,6 +61,8 @@ struct ReconstructionBlock {
 // What shade() decided for one grid (see the file comment).
 struct ReconstructionPlan {
   int width = 0, height = 0;
+  const VPLSet* vpls = nullptr;  // the set (and its size) the samples' cuts were taken with
+  size_t vpl_count = 0;
   std::vector<ReconstructionBlock> blocks;
   // Per pixel: the agreeing block the pixel lies in (for a sample, one it is a corner of), or -1.
   std::vector<int32_t> block_of;

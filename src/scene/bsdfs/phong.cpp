@@ -95,48 +95,43 @@ class Phong final : public BSDF {
     return float(best * (1 + 1e-4));
   }
   // Off the mirror direction by at least `angle`: cos(wi) <= 1 and the lobe is at most
-  // cos^n(angle) of its peak; never above the exact max_f_cos.
+  // cos^n(angle) of its peak. Not clamped to the exact max_f_cos (its scan is costly, and
+  // callers take the smaller of the two).
   float max_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const override {
     if (wo.z <= 0.f) return 0.f;
-    const float full = max_f_cos(ctx, wo);
-    if (!(angle > 0.f)) return full;
-    const float lobe = angle < 0.5f * kPi ? (n_ + 2.f) * kInv2Pi * std::pow(std::cos(angle), n_) : 0.f;
-    const float off = (kd_->eval(ctx.uv).max_component() * kInvPi + ks_->eval(ctx.uv).max_component() * lobe) * (1.f + 1e-4f);
-    return std::min(full, off);
+    if (!(angle > 0.f)) return max_f_cos(ctx, wo);
+    return max_lambert_part(ctx, wo) + max_lobe_f_cos_off_mirror(ctx, wo, angle);
   }
-
   // kd / pi, and the lobe at `angle` off its peak (cos_i <= 1).
   float max_lambert_part(const BSDFContext& ctx, const Vec3& wo) const override {
     return wo.z > 0.f ? kd_->eval(ctx.uv).max_component() * kInvPi * (1.f + 1e-4f) : 0.f;
   }
   float max_lobe_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const override {
-    if (wo.z <= 0.f) return 0.f;
-    const float a = std::max(0.f, angle);
-    const float lobe = a < 0.5f * kPi ? (n_ + 2.f) * kInv2Pi * std::pow(std::cos(a), n_) : 0.f;
-    return ks_->eval(ctx.uv).max_component() * lobe * (1.f + 1e-4f);
+    return wo.z > 0.f ? ks_->eval(ctx.uv).max_component() * lobe_at(angle) * (1.f + 1e-4f) : 0.f;
   }
   // A wi with cos_i <= cos_max is at least theta_max - theta_o off the mirror direction, so
   // f cos_i <= cos_max (kd / pi + ks (n + 2) / (2 pi) cos^n(theta_max - theta_o)).
   float max_f_cos_grazing(const BSDFContext& ctx, const Vec3& wo, float cos_max) const override {
-    const float full = max_f_cos(ctx, wo);
-    if (cos_max >= 1.f || wo.z <= 0.f) return full;
+    if (cos_max >= 1.f || wo.z <= 0.f) return max_f_cos(ctx, wo);
     if (!(cos_max > 0.f)) return 0.f;
-    const float off = std::max(0.f, (std::acos(cos_max) - std::acos(std::min(1.f, wo.z))) * (1.f - 1e-4f));
-    const float lobe = off < 0.5f * kPi ? (n_ + 2.f) * kInv2Pi * std::pow(std::cos(off), n_) : 0.f;
-    const float v = (kd_->eval(ctx.uv).max_component() * kInvPi + ks_->eval(ctx.uv).max_component() * lobe) * cos_max;
-    return std::min(full, v * (1.f + 1e-4f));
+    const float off = (std::acos(cos_max) - std::acos(std::min(1.f, wo.z))) * (1.f - 1e-4f);
+    return (max_lambert_part(ctx, wo) + max_lobe_f_cos_off_mirror(ctx, wo, off)) * cos_max;
   }
   // Exact: the lobe's peak plus the diffuse part.
   float max_f(const BSDFContext& ctx, const Vec3& wo) const override {
-    if (wo.z <= 0.f) return 0.f;
-    return (kd_->eval(ctx.uv).max_component() * kInvPi + ks_->eval(ctx.uv).max_component() * (n_ + 2.f) * kInv2Pi) *
-           (1.f + 1e-4f);
+    return wo.z > 0.f ? max_lambert_part(ctx, wo) + max_lobe_f_cos_off_mirror(ctx, wo, 0.f) : 0.f;
   }
   std::string to_string() const override {
     return fmt::format("Phong[kd={}, ks={}, exponent={}]", kd_->to_string(), ks_->to_string(), n_);
   }
 
  private:
+  // The normalised lobe (n + 2) / (2 pi) cos^n at `angle` from the mirror direction (its peak
+  // for angle <= 0, zero from pi / 2 on).
+  float lobe_at(float angle) const {
+    const float a = std::max(0.f, angle);
+    return a < 0.5f * kPi ? (n_ + 2.f) * kInv2Pi * std::pow(std::cos(a), n_) : 0.f;
+  }
   TextureRef kd_, ks_;
   float n_;
   float spec_weight_;

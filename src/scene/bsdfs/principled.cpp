@@ -110,7 +110,11 @@ class Principled final : public BSDF {
   }
   float bound_f_cos(const BSDFContext& ctx, const Vec3& wo, float d_max) const {
     if (wo.z <= 0.f) return 0.f;
-    return fresnel_bound(ctx) * d_max * distr_.G1(wo, Vec3(0, 0, 1)) / (4.f * wo.z) + diffuse_f(ctx, wo);
+    return specular_f_cos(ctx, wo, d_max) + diffuse_f(ctx, wo);
+  }
+  // The specular lobe's f cos_i bound with D <= d_max (F <= fresnel_bound, G1(wi) <= 1).
+  float specular_f_cos(const BSDFContext& ctx, const Vec3& wo, float d_max) const {
+    return fresnel_bound(ctx) * d_max * distr_.G1(wo, Vec3(0, 0, 1)) / (4.f * wo.z);
   }
   // The same F bound times the lobe's (Microfacet::lobe_f_cos_grazing, lobe_f); the diffuse
   // bound on f times cos_max: conservative.
@@ -129,7 +133,7 @@ class Principled final : public BSDF {
   }
   float max_lobe_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const override {
     if (wo.z <= 0.f) return 0.f;
-    return fresnel_bound(ctx) * distr_.max_D_beyond(0.5f * angle) * distr_.G1(wo, Vec3(0, 0, 1)) / (4.f * wo.z);
+    return specular_f_cos(ctx, wo, distr_.max_D_beyond(0.5f * angle));
   }
   float fresnel_bound(const BSDFContext& ctx) const {
     return (1.f - metallic_) + metallic_ * std::max(1.f, base_->eval(ctx.uv).max_component());

@@ -146,8 +146,9 @@ class RoughPlastic final : public BSDF {
   // df_[i][j] is the largest of these over the intervals from j on; a query reads the cell and
   // the interval its angles fall in.
   static constexpr int kDFPolar = 32, kDFHalf = 64;
+  static constexpr float kDFPolarStep = 0.5f * kPi / kDFPolar, kDFHalfStep = 0.5f * kPi / kDFHalf;
   void build_df_bound() {
-    const float d_o = 0.5f * kPi / kDFPolar, d_h = 0.5f * kPi / kDFHalf;
+    const float d_o = kDFPolarStep, d_h = kDFHalfStep;
     for (int i = 0; i < kDFPolar; ++i) {
       float run = 0.f;
       for (int j = kDFHalf - 1; j >= 0; --j) {
@@ -159,7 +160,7 @@ class RoughPlastic final : public BSDF {
     }
   }
   float max_DF(float cos_o, float theta_h) const {
-    const float d_o = 0.5f * kPi / kDFPolar, d_h = 0.5f * kPi / kDFHalf;
+    const float d_o = kDFPolarStep, d_h = kDFHalfStep;
     const int i = std::clamp(int(std::acos(std::clamp(cos_o, 0.f, 1.f)) / d_o), 0, kDFPolar - 1);
     const int j = std::clamp(int(std::max(0.f, theta_h) / d_h), 0, kDFHalf - 1);
     return df_[size_t(i)][size_t(j)];

@@ -13,6 +13,8 @@ namespace ml {
 namespace {
 
 inline Vec3 flip(const Vec3& w) { return Vec3(w.x, w.y, -w.z); }
+// wo mirrored onto the front side, where the nested BSDF's bounds are asked.
+inline Vec3 front(const Vec3& wo) { return wo.z < 0.f ? flip(wo) : wo; }
 
 class TwoSided final : public BSDF {
  public:
@@ -40,22 +42,22 @@ class TwoSided final : public BSDF {
   RGB albedo(const BSDFContext& ctx) const override { return inner_->albedo(ctx); }
   // As tight as the nested BSDF's bound.
   float max_f_cos(const BSDFContext& ctx, const Vec3& wo) const override {
-    return inner_->max_f_cos(ctx, wo.z < 0.f ? flip(wo) : wo);
+    return inner_->max_f_cos(ctx, front(wo));
   }
   float max_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const override {
-    return inner_->max_f_cos_off_mirror(ctx, wo.z < 0.f ? flip(wo) : wo, angle);
+    return inner_->max_f_cos_off_mirror(ctx, front(wo), angle);
   }
   float max_lambert_part(const BSDFContext& ctx, const Vec3& wo) const override {
-    return inner_->max_lambert_part(ctx, wo.z < 0.f ? flip(wo) : wo);
+    return inner_->max_lambert_part(ctx, front(wo));
   }
   float max_lobe_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const override {
-    return inner_->max_lobe_f_cos_off_mirror(ctx, wo.z < 0.f ? flip(wo) : wo, angle);
+    return inner_->max_lobe_f_cos_off_mirror(ctx, front(wo), angle);
   }
   float max_f_cos_grazing(const BSDFContext& ctx, const Vec3& wo, float cos_max) const override {
-    return inner_->max_f_cos_grazing(ctx, wo.z < 0.f ? flip(wo) : wo, cos_max);
+    return inner_->max_f_cos_grazing(ctx, front(wo), cos_max);
   }
   float max_f(const BSDFContext& ctx, const Vec3& wo) const override {
-    return inner_->max_f(ctx, wo.z < 0.f ? flip(wo) : wo);
+    return inner_->max_f(ctx, front(wo));
   }
   std::string to_string() const override { return fmt::format("TwoSided[{}]", inner_->to_string()); }
 
