@@ -308,7 +308,7 @@ struct LightTree::Builder {
     // Six keys where a direction matters: oriented lights' normals, glossy lights' mirror
     // directions (their off-mirror bounds need narrow mirror cones).
     const bool with_direction = lights[begin].kind == LightTreeKind::Oriented ||
-                                (!t.mirror_.empty() && lights[begin].kind == LightTreeKind::Omni);
+                                (t.split_by_mirror_ && !t.mirror_.empty() && lights[begin].kind == LightTreeKind::Omni);
     const int dims = with_direction ? 6 : 3;
     float lo[6], hi[6];
     for (int d = 0; d < 6; ++d) lo[d] = kInfinity, hi[d] = -kInfinity;

@@ -112,6 +112,12 @@ class LightTree {
   void build(const Scene& scene, const VPLSet& vpls, uint64_t seed);
   // The same from already classified lights (tests and other evaluators).
   void build(std::vector<TreeLight> lights, uint64_t seed);
+  // Whether glossy omni lights split by their mirror directions too (6D keys; on by default).
+  // Lightcuts gains from it (narrow mirror cones get off-mirror bounds: the Modern Hall's
+  // uncapped cut 1968 -> 1798 at 10^5 lights); Stochastic Lightcuts loses, because its
+  // importance within spatially looser clusters is worse (the hall's relMSE at 8 passes
+  // 0.09-0.11 without, 0.29-0.33 with), so it turns them off.
+  void set_split_by_mirror(bool on) { split_by_mirror_ = on; }
 
   // Root of the tree of kind k, or kNone when no light has that kind.
   uint32_t root(LightTreeKind k) const { return roots_[size_t(k)]; }
@@ -172,6 +178,7 @@ class LightTree {
   void resize(size_t nodes);
 
   std::array<uint32_t, kLightTreeKinds> roots_{kNone, kNone, kNone};
+  bool split_by_mirror_ = true;
   size_t light_count_ = 0;
   float c_ = 0;
   // What a cut visits, in one cache line per node (Lightcuts touches nodes in no useful

@@ -22,6 +22,7 @@ void StochasticLightcutsEvaluator::prepare(const Scene& scene, const VPLSet& vpl
   set_hash_ = hash_vpl_set(vpls);
   seed_ = hash_combine(opt_.seed, set_hash_);
   // Representatives are not used here; the tree's own seed only has to be deterministic.
+  tree_.set_split_by_mirror(false);  // spatially tight clusters sample better (light_tree.h)
   tree_.build(scene, vpls, set_hash_);
 }
 
@@ -55,7 +56,13 @@ RGB StochasticLightcutsEvaluator::shade(const Scene& scene, const Receiver& r, c
   thread_local std::vector<uint32_t> leaves;
   heap.clear();
   leaves.clear();
-  const ReceiverBounds rb = make_receiver_bounds(r, kernel);
+  ReceiverBounds rb = make_receiver_bounds(r, kernel);
+  // No grazing bands or f_max clamp for glossy receivers here: with them the cut stops
+  // refining the receiver's own floor (its clusters' bounds fall), and sampling inside those
+  // large, nearby clusters by the distance-clamped importance is poor. Modern Hall, 160x90,
+  // 10^4 VPLs, 8 passes: relMSE 0.7-9 with them, 0.09-0.11 without (0.12-0.16 before either).
+  rb.grazing = false;
+  if (!rb.lambertian) rb.f_max = kInfinity;
   // Sphere kernels need the radii in the VPL records the tree was built from.
   if (rb.spheres && !tree_.has_radii() && tree_.light_count() > 0)
     fail("virtual spherical lights: the light tree has no radii; copy the kernel's radii into the VPLs before "
