@@ -425,6 +425,40 @@ TEST(Lightcuts, TwoPercentErrorAgainstBruteForce) {
   EXPECT_LE(counts.max_cut_size, 1000u);
 }
 
+TEST(StochasticLightcuts, FewSeedsStayCloseOnAGlossyFloor) {
+  // Variance, not bias: on a rough-plastic floor lit by VPLs on that floor, 8 seeds of cut 32
+  // stay close to brute force. Tightening the floor's bounds in the cut selection (the grazing
+  // bounds) or splitting its tree by mirror direction made this estimator far noisier in the
+  // Modern Hall (stochastic_lightcuts.cpp); this is the small-scene guard.
+  Scene s = mixed_scene(16, true);
+  VPLSet set = make_vpls(s, 4000, 8);
+  std::vector<Receiver> receivers = camera_receivers(s);
+  PointVPLKernel kernel(10.f, kInfinity);
+  kernel.prepare(s, set);
+  StochasticLightcutsEvaluator slc(StochasticLightcutsOptions{});
+  slc.prepare(s, set);
+  BruteForceEvaluator bf;
+  EvalScratch scratch;
+  ShadeCounts counts;
+  double sq = 0, ref2 = 0, worst = 0;
+  constexpr int kSeeds = 8;
+  for (const Receiver& r : receivers) {
+    const double ref = bf.shade(s, r, set, kernel, scratch, counts).luminance();
+    double mean = 0;
+    for (int seed = 1; seed <= kSeeds; ++seed) {
+      slc.set_seed(uint64_t(seed));
+      mean += slc.shade(s, r, set, kernel, scratch, counts).luminance() / kSeeds;
+    }
+    sq += (mean - ref) * (mean - ref);
+    ref2 += ref * ref;
+    if (ref > 1e-3) worst = std::max(worst, std::abs(mean - ref) / ref);
+  }
+  const double rel = sq / ref2;  // relative MSE of the 8-seed mean, image-wide
+  std::printf("[ stochastic lightcuts ] glossy floor, %zu receivers, 8 seeds of cut 32: relMSE %.5f, worst pixel %.3f\n",
+              receivers.size(), rel, worst);
+  EXPECT_LT(rel, 0.04);  // 0.0126 now; 0.151 with the grazing bounds and mirror keys back in
+}
+
 TEST(StochasticLightcuts, AverageOverSeedsConvergesToBruteForce) {
   // G bounded (b = 10) as instant radiosity runs it: unbounded G has a heavy-tailed variance
   // near corners for any estimator that samples VPLs.
