@@ -127,6 +127,7 @@ namespace {
 constexpr int kBins = 16;
 constexpr size_t kParallelLights = 4096;
 constexpr int kMedianDepth = 48;
+constexpr size_t kSweepSample = 4096;  // lights binned per axis at most (sweep)
 
 // Angle between unit vectors, accurate at 0 and pi (pbrt-v4's AngleBetween).
 float angle_between(const Vec3& a, const Vec3& b) {
@@ -271,7 +272,10 @@ struct LightTree::Builder {
       return w * s;
     };
     Bin bins[kBins];
-    for (size_t i = begin; i < end; ++i) {
+    // Large ranges are binned from an evenly strided subset: the split's cost is estimated as
+    // well from a few thousand lights, and every axis is tried (the partition uses all).
+    const size_t stride = std::max<size_t>(1, (end - begin) / kSweepSample);
+    for (size_t i = begin; i < end; i += stride) {
       const TreeLight& l = lights[i];
       Bin& b = bins[bin_of(l, axis, lo, hi)];
       b.p.expand(l.p);
