@@ -5,3 +5,6 @@ if(MANYLIGHT_BENCH_SOURCES)
   target_link_libraries(manylight_bench PRIVATE manylight_lib benchmark::benchmark)
   target_compile_definitions(manylight_bench PRIVATE MANYLIGHT_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
 endif()
+# Not a Google Benchmark: prints what Lightcuts' cuts are made of (tools/cut_profile.cpp).
+add_executable(manylight_cut_profile ${CMAKE_CURRENT_SOURCE_DIR}/tools/cut_profile.cpp)
+target_link_libraries(manylight_cut_profile PRIVATE manylight_lib)

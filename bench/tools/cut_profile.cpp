@@ -1,0 +1,111 @@
+// What Lightcuts' final cuts are made of (issue: Lightcuts): for the receivers at the pixel
+// centres of a small image, the average cut by receiver material, split into single lights and
+// clusters of each kind, with the percentiles of the cut size. The numbers behind
+// bench/RESULTS.md's cut-size analyses.
+//   manylight_cut_profile SCENE [VPLS=100000] [MAX_CUT=100000] [CLAMPING=0.05] [WIDTH=64] [HEIGHT=36]
+// VPLs: the benchmark's random walk (direct light as VPLs, seed 17). Directional clusters
+// "below" hold only directions under the horizon of a y-up scene (light travelling upward).
+#include <algorithm>
+#include <cstdio>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+#include "io/loaders.h"
+#include "manylight/evaluate/lightcuts.h"
+#include "manylight/generate/random_walk.h"
+#include "manylight/kernel/point_vpl.h"
+#include "manylight/pixel_receiver.h"
+
+using namespace ml;
+
+namespace {
+
+struct Row {
+  double receivers = 0, cut = 0, leaves = 0, omni_glossy = 0, omni = 0, oriented = 0, directional = 0, below = 0, rays = 0;
+};
+
+double arg(int argc, char** argv, int i, double def) { return argc > i ? std::stod(argv[i]) : def; }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: %s SCENE [VPLS] [MAX_CUT] [CLAMPING] [WIDTH] [HEIGHT]\n", argv[0]);
+    return 2;
+  }
+  try {
+    Scene s = load_scene(argv[1]);
+    s.film.width = int(arg(argc, argv, 5, 64));
+    s.film.height = int(arg(argc, argv, 6, 36));
+    s.build();
+    RandomWalkOptions o;
+    o.target_vpls = size_t(arg(argc, argv, 2, 100000));
+    o.direct_as_vpls = true;
+    o.seed = 17;
+    uint64_t rays = 0;
+    const VPLSet set = generate_random_walk_vpls(s, o, rays);
+    const float clamping = float(arg(argc, argv, 4, 0.05));
+    const float dmin = clamping * s.bounding_radius();
+    PointVPLKernel kernel(clamping > 0.f ? 1.f / (dmin * dmin) : kInfinity, kInfinity);
+    kernel.prepare(s, set);
+    LightcutsOptions lo;
+    lo.max_cut = int(arg(argc, argv, 3, 100000));
+    LightcutsEvaluator lc(lo);
+    lc.prepare(s, set);
+    const LightTree& t = lc.tree();
+    std::printf("%s\n\n", t.stats().to_string().c_str());
+
+    std::map<std::string, Row> rows;
+    std::vector<double> sizes;
+    for (int y = 0; y < s.film.height; ++y)
+      for (int x = 0; x < s.film.width; ++x) {
+        Receiver r;
+        if (!pixel_centre_receiver(s, x, y, r)) continue;
+        ShadeCounts c;
+        CutResult res;
+        lc.shade_cut(s, r, set, kernel, c, &res, nullptr);
+        Row& row = rows[r.si.bsdf->to_string().substr(0, 32)];
+        row.receivers += 1;
+        row.rays += double(c.shadow_rays);
+        sizes.push_back(double(res.cut.size()));
+        for (const CutRecord& cr : res.cut) {
+          row.cut += 1;
+          if (t.is_leaf(cr.node)) {
+            row.leaves += 1;
+            continue;
+          }
+          switch (t.kind(cr.node)) {
+            case LightTreeKind::Omni:
+              (t.has_mirror_cones() && t.mirror_cone(cr.node).cos_half > -1.f ? row.omni_glossy : row.omni) += 1;
+              break;
+            case LightTreeKind::Oriented: row.oriented += 1; break;
+            case LightTreeKind::Directional:
+              row.directional += 1;
+              if (t.hi(cr.node).y < 0.f) row.below += 1;
+              break;
+          }
+        }
+      }
+    std::printf("| receiver BSDF | receivers | avg cut | single lights | glossy omni clusters | other omni | "
+                "oriented | directional (below) | shadow rays |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    Row all;
+    for (const auto& [name, row] : rows) {
+      const double n = row.receivers;
+      std::printf("| `%s` | %.0f | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f (%.1f) | %.1f |\n", name.c_str(), n,
+                  row.cut / n, row.leaves / n, row.omni_glossy / n, row.omni / n, row.oriented / n, row.directional / n,
+                  row.below / n, row.rays / n);
+      all.receivers += n, all.cut += row.cut;
+    }
+    if (sizes.empty()) fail("no receiver in {}", argv[1]);
+    std::sort(sizes.begin(), sizes.end());
+    std::printf("\nall: %.0f receivers, average cut %.1f; percentiles", all.receivers, all.cut / all.receivers);
+    for (double q : {0.1, 0.5, 0.9, 0.99}) std::printf(" p%.0f %.0f", q * 100, sizes[size_t(q * double(sizes.size() - 1))]);
+    std::printf("\n");
+  } catch (const Error& e) {
+    std::fprintf(stderr, "manylight_cut_profile: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
