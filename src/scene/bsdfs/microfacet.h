@@ -9,6 +9,9 @@
 // inversion of the Beckmann slope CDF (as pbrt-v3 and Mitsuba do). Both use the exact Smith
 // Lambda of their distribution, so the sampled density equals pdf_visible().
 #pragma once
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <string>
 
 #include "core/vec.h"
@@ -62,6 +65,39 @@ class Microfacet {
   float max_g1_over_cos_ = 0;
   MicrofacetType type_;
   float ax_, ay_;
+};
+
+// Upper bound of D(h) F(wo . h) over the h at least theta_h from the normal, for a Fresnel
+// factor F(cos) that does not grow with cos (dielectric Fresnel, Schlick weights, their
+// non-negative mixtures). The angle between wo and h is at most theta_o + theta(h), so on a
+// cell of theta_o (its largest angle taken) and an interval [theta_a, theta_b] of theta(h):
+// D F <= max_D_beyond(theta_a) F(cos(theta_o + theta_b)). The table holds, per cell, the
+// largest of these over the intervals from j on; a query reads the cell and the interval its
+// angles fall in. Conservative; tight to a cell (2.8 degrees of theta_o, 1.4 of theta_h).
+class FresnelWeightedDBound {
+ public:
+  FresnelWeightedDBound() = default;
+  template <class Fresnel>
+  FresnelWeightedDBound(const Microfacet& distr, Fresnel fresnel) {
+    for (int i = 0; i < kPolar; ++i) {
+      float run = 0.f;
+      for (int j = kHalf - 1; j >= 0; --j) {
+        const float theta = std::min(0.5f * kPi, float(i + 1) * kPolarStep + float(j + 1) * kHalfStep);
+        run = std::max(run, distr.max_D_beyond(float(j) * kHalfStep) * fresnel(std::max(0.f, std::cos(theta))));
+        table_[size_t(i * kHalf + j)] = run * (1.f + 1e-4f);
+      }
+    }
+  }
+  float operator()(float cos_o, float theta_h) const {
+    const int i = std::clamp(int(std::acos(std::clamp(cos_o, 0.f, 1.f)) / kPolarStep), 0, kPolar - 1);
+    const int j = std::clamp(int(std::max(0.f, theta_h) / kHalfStep), 0, kHalf - 1);
+    return table_[size_t(i * kHalf + j)];
+  }
+
+ private:
+  static constexpr int kPolar = 32, kHalf = 64;
+  static constexpr float kPolarStep = 0.5f * kPi / kPolar, kHalfStep = 0.5f * kPi / kHalf;
+  std::array<float, kPolar * kHalf> table_{};
 };
 
 // The smallest angle between the normal and the half vector of wo (cosine cos_o) and any wi

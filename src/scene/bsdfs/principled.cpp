@@ -38,6 +38,9 @@ class Principled final : public BSDF {
     float sp = specular == 0.f ? 1e-3f : specular;
     eta_ = 2.f / (1.f - std::sqrt(0.08f * sp)) - 1.f;
     prob_diffuse_ = (1.f - metallic_) / (1.f + (1.f - metallic_));
+    da_ = FresnelWeightedDBound(distr_, [this](float c) {
+      return (1.f - metallic_) * fresnel_dielectric(c, eta_) + metallic_ * schlick_weight(c);
+    });
   }
 
   RGB f(const BSDFContext& ctx, const Vec3& wo, const Vec3& wi) const override {
@@ -100,43 +103,45 @@ class Principled final : public BSDF {
     return metallic_ * base + (1.f - metallic_) * (RGB(f0) + (1.f - f0) * base);
   }
 
-  // Conservative. Specular: F <= (1 - metallic) + metallic max(1, base), G1(wi) <= 1,
-  // D <= max D. Diffuse: with F_o fixed, f_d <= 1 - F_o / 2 and f_retro is increasing in F_i
-  // and R_r <= 2 roughness, so f_retro <= 2 r (1 + 2 r F_o); cos_i <= 1. The bounds are added.
-  float max_f_cos(const BSDFContext& ctx, const Vec3& wo) const override { return bound_f_cos(ctx, wo, distr_.max_D()); }
-  // As max_f_cos with D bounded beyond angle / 2 (Microfacet::max_D_beyond).
+  // Conservative. Specular: F = (1 - m) F_dielectric + m (b + (1 - b) w), w the Schlick weight,
+  // is at most A(cos) + m b_max with A = (1 - m) F_dielectric + m w falling with cos, so
+  // D F <= [D A] + m b_max D: the first bounded jointly (FresnelWeightedDBound), the second with
+  // max_D_beyond; G1(wi) <= 1. Diffuse: with F_o fixed, f_d <= 1 - F_o / 2 and f_retro is
+  // increasing in F_i and R_r <= 2 roughness, so f_retro <= 2 r (1 + 2 r F_o); cos_i <= 1.
+  // The bounds are added.
+  float max_f_cos(const BSDFContext& ctx, const Vec3& wo) const override {
+    return wo.z > 0.f ? specular_f_cos(ctx, wo, 0.f, 1.f) + diffuse_f(ctx, wo) : 0.f;
+  }
+  // As max_f_cos with h beyond angle / 2.
   float max_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const override {
-    return bound_f_cos(ctx, wo, distr_.max_D_beyond(0.5f * angle));
+    return wo.z > 0.f ? specular_f_cos(ctx, wo, 0.5f * angle, 1.f) + diffuse_f(ctx, wo) : 0.f;
   }
-  float bound_f_cos(const BSDFContext& ctx, const Vec3& wo, float d_max) const {
-    if (wo.z <= 0.f) return 0.f;
-    return specular_f_cos(ctx, wo, d_max) + diffuse_f(ctx, wo);
-  }
-  // The specular lobe's f cos_i bound with D <= d_max (F <= fresnel_bound, G1(wi) <= 1).
-  float specular_f_cos(const BSDFContext& ctx, const Vec3& wo, float d_max) const {
-    return fresnel_bound(ctx) * d_max * distr_.G1(wo, Vec3(0, 0, 1)) / (4.f * wo.z);
-  }
-  // The same F bound times the lobe's (Microfacet::lobe_f_cos_grazing, lobe_f); the diffuse
-  // bound on f times cos_max: conservative.
+  // The specular lobe with h beyond grazing_half_angle and G1(wi) <= max_G1_below(cos_max); the
+  // diffuse bound on f times cos_max: conservative.
   float max_f_cos_grazing(const BSDFContext& ctx, const Vec3& wo, float cos_max) const override {
     if (cos_max >= 1.f) return max_f_cos(ctx, wo);
     if (wo.z <= 0.f || !(cos_max > 0.f)) return 0.f;
-    return fresnel_bound(ctx) * distr_.lobe_f_cos_grazing(wo, cos_max) + diffuse_f(ctx, wo) * cos_max;
+    return specular_f_cos(ctx, wo, grazing_half_angle(wo.z, cos_max), distr_.max_G1_below(cos_max)) +
+           diffuse_f(ctx, wo) * cos_max;
   }
+  // f: G1(wi) / cos_i <= Microfacet::max_G1_over_cos.
   float max_f(const BSDFContext& ctx, const Vec3& wo) const override {
-    if (wo.z <= 0.f) return 0.f;
-    return fresnel_bound(ctx) * distr_.lobe_f(wo) + diffuse_f(ctx, wo);
+    return wo.z > 0.f ? specular_f_cos(ctx, wo, 0.f, distr_.max_G1_over_cos()) + diffuse_f(ctx, wo) : 0.f;
   }
   // The diffuse part's bound on f and the specular lobe alone.
   float max_lambert_part(const BSDFContext& ctx, const Vec3& wo) const override {
     return wo.z > 0.f ? diffuse_f(ctx, wo) : 0.f;
   }
   float max_lobe_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const override {
-    if (wo.z <= 0.f) return 0.f;
-    return specular_f_cos(ctx, wo, distr_.max_D_beyond(0.5f * angle));
+    return wo.z > 0.f ? specular_f_cos(ctx, wo, 0.5f * angle, 1.f) : 0.f;
   }
-  float fresnel_bound(const BSDFContext& ctx) const {
-    return (1.f - metallic_) + metallic_ * std::max(1.f, base_->eval(ctx.uv).max_component());
+  // The specular lobe's f cos_i bound for h at least theta_h from the normal and G1(wi) <= g1_wi.
+  float specular_f_cos(const BSDFContext& ctx, const Vec3& wo, float theta_h, float g1_wi) const {
+    // The joint bound, or F <= (1 - m) + m max(1, b_max) where that is smaller (grazing wo: F -> 1).
+    const float b_max = base_->eval(ctx.uv).max_component(), d = distr_.max_D_beyond(theta_h);
+    const float df = std::min(da_(wo.z, theta_h) + metallic_ * b_max * d,
+                              ((1.f - metallic_) + metallic_ * std::max(1.f, b_max)) * d);
+    return df * distr_.G1(wo, Vec3(0, 0, 1)) * g1_wi / (4.f * wo.z);
   }
   // An upper bound of the diffuse part's f for this wo (over every wi).
   float diffuse_f(const BSDFContext& ctx, const Vec3& wo) const {
@@ -154,6 +159,7 @@ class Principled final : public BSDF {
   float metallic_, roughness_, specular_;
   Microfacet distr_;
   float eta_, prob_diffuse_;
+  FresnelWeightedDBound da_;  // D (1 - m) F_dielectric + D m w, bounded together
 };
 
 }  // namespace

@@ -56,7 +56,9 @@ class RoughPlastic final : public BSDF {
       sum += 0.5 * (internal[size_t(i)] * m0 + internal[size_t(i + 1)] * m1) * (m1 - m0);
     }
     internal_reflectance_ = float(2 * sum);
-    build_df_bound();
+    // F D bounded together: the Fresnel factor at the lobe's peak (~0.04 at normal incidence
+    // for eta 1.5), not F <= 1.
+    df_ = FresnelWeightedDBound(distr_, [this](float c) { return fresnel_dielectric(c, eta_); });
   }
 
   RGB f(const BSDFContext& ctx, const Vec3& wo, const Vec3& wi) const override {
@@ -101,7 +103,7 @@ class RoughPlastic final : public BSDF {
     }
     return spec_->eval(ctx.uv) * (1.f - t1) + base(ctx) * (t1 * float(mean_t) * inv_eta2_);
   }
-  // Conservative: the glossy part is bounded with G1(wi) <= 1 and F D <= max_DF (the Fresnel
+  // Conservative: the glossy part is bounded with G1(wi) <= 1 and F D <= df_ (the Fresnel
   // factor at the peak of D, ~0.04 at normal incidence for eta 1.5, instead of F <= 1); the
   // diffuse part with T(cos_i) cos_i <= 1. Both bounds are added.
   float max_f_cos(const BSDFContext& ctx, const Vec3& wo) const override {
@@ -139,35 +141,9 @@ class RoughPlastic final : public BSDF {
   }
 
  private:
-  // Upper bound of D(h) F(wo . h) over the h at least theta_h from the normal, for wo of polar
-  // angle theta_o. The angle between wo and h is at most theta_o + theta(h), and F does not grow
-  // with wo . h, so on a cell of theta_o (its largest angle taken) and an interval
-  // [theta_a, theta_b] of theta(h): D F <= max_D_beyond(theta_a) F(cos(theta_o + theta_b)).
-  // df_[i][j] is the largest of these over the intervals from j on; a query reads the cell and
-  // the interval its angles fall in.
-  static constexpr int kDFPolar = 32, kDFHalf = 64;
-  static constexpr float kDFPolarStep = 0.5f * kPi / kDFPolar, kDFHalfStep = 0.5f * kPi / kDFHalf;
-  void build_df_bound() {
-    const float d_o = kDFPolarStep, d_h = kDFHalfStep;
-    for (int i = 0; i < kDFPolar; ++i) {
-      float run = 0.f;
-      for (int j = kDFHalf - 1; j >= 0; --j) {
-        const float theta = std::min(0.5f * kPi, float(i + 1) * d_o + float(j + 1) * d_h);
-        const float v = distr_.max_D_beyond(float(j) * d_h) * fresnel_dielectric(std::max(0.f, std::cos(theta)), eta_);
-        run = std::max(run, v);
-        df_[size_t(i)][size_t(j)] = run * (1.f + 1e-4f);
-      }
-    }
-  }
-  float max_DF(float cos_o, float theta_h) const {
-    const float d_o = kDFPolarStep, d_h = kDFHalfStep;
-    const int i = std::clamp(int(std::acos(std::clamp(cos_o, 0.f, 1.f)) / d_o), 0, kDFPolar - 1);
-    const int j = std::clamp(int(std::max(0.f, theta_h) / d_h), 0, kDFHalf - 1);
-    return df_[size_t(i)][size_t(j)];
-  }
   // The glossy part's f cos_i bound with h beyond theta_h and G1(wi) <= g1_wi.
   float glossy_f_cos(const BSDFContext& ctx, const Vec3& wo, float theta_h, float g1_wi) const {
-    return spec_->eval(ctx.uv).max_component() * max_DF(wo.z, theta_h) * distr_.G1(wo, Vec3(0, 0, 1)) * g1_wi /
+    return spec_->eval(ctx.uv).max_component() * df_(wo.z, theta_h) * distr_.G1(wo, Vec3(0, 0, 1)) * g1_wi /
            (4.f * wo.z);
   }
   // Upper bound of the diffuse part's f for this wo (T(cos_i) <= 1).
@@ -198,7 +174,7 @@ class RoughPlastic final : public BSDF {
   float spec_weight_;
   std::array<float, kTableRes> transmittance_{};
   float internal_reflectance_ = 0;
-  std::array<std::array<float, RoughPlastic::kDFHalf>, RoughPlastic::kDFPolar> df_{};
+  FresnelWeightedDBound df_;
 };
 
 }  // namespace
