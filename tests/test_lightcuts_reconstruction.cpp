@@ -228,6 +228,8 @@ TEST(LightcutsReconstruction, ThroughInstantRadiosity) {
   EXPECT_LT(diff / total, 0.01);
   EXPECT_LT(s_rc.values["shadow_rays_per_receiver"], 0.8 * s_lc.values["shadow_rays_per_receiver"]);
   EXPECT_GT(s_rc.values["reconstruction_sample_fraction"], 0.0);
+  // The second sample per pixel reuses the first grid's samples (52% full cuts without that, 35% with).
+  EXPECT_LT(s_rc.values["reconstruction_sample_fraction"], 0.45);
   EXPECT_EQ(uint64_t(s_rc.samples), uint64_t(s_lc.samples));
   EXPECT_EQ(uint64_t(s_rc.camera_rays), uint64_t(s_lc.camera_rays));
 
