@@ -227,7 +227,7 @@ struct LightTree::Builder {
     t.nodes_[node].kind = uint8_t(l.kind);
     t.nodes_[node].min_depth = uint8_t(std::min<uint32_t>(l.depth, 255));
     if (!t.rmax_.empty()) t.rmin_[node] = t.rmax_[node] = l.radius;
-    if (!t.mirror_.empty()) {
+    if (node < t.mirror_.size()) {  // omni nodes only (their tree comes first)
       MirrorCone& m = t.mirror_[node];
       m = MirrorCone{};
       if (l.has_mirror) {
@@ -391,7 +391,7 @@ struct LightTree::Builder {
       t.rmin_[node] = std::min(t.rmin_[l], t.rmin_[r]);
       t.rmax_[node] = std::max(t.rmax_[l], t.rmax_[r]);
     }
-    if (!t.mirror_.empty()) {
+    if (node < t.mirror_.size()) {
       const MirrorCone &a = t.mirror_[l], &b = t.mirror_[r];
       Cone u = cone_union(Cone{a.axis, a.cos_half}, Cone{b.axis, b.cos_half});
       MirrorCone& m = t.mirror_[node];
@@ -445,8 +445,10 @@ void LightTree::build(std::vector<TreeLight> lights, uint64_t seed) {
   std::stable_sort(lights.begin(), lights.end(),
                    [](const TreeLight& a, const TreeLight& b) { return uint8_t(a.kind) < uint8_t(b.kind); });
   resize(n ? 2 * n - 1 : 0);
+  // Mirror cones for the omni tree only: it is built first, over nodes [0, 2 m_omni - 1).
+  const size_t omni = stats_.lights_per_kind[size_t(LightTreeKind::Omni)];
   if (std::any_of(lights.begin(), lights.end(), [](const TreeLight& l) { return l.has_mirror; }))
-    mirror_.assign(n ? 2 * n - 1 : 0, MirrorCone{});
+    mirror_.assign(omni ? 2 * omni - 1 : 0, MirrorCone{});
   if (std::any_of(lights.begin(), lights.end(), [](const TreeLight& l) { return l.radius > 0.f; })) {
     rmin_.assign(n ? 2 * n - 1 : 0, 0.f);
     rmax_.assign(n ? 2 * n - 1 : 0, 0.f);
@@ -471,7 +473,6 @@ void LightTree::build(std::vector<TreeLight> lights, uint64_t seed) {
     rmin_.resize(used);
     rmax_.resize(used);
   }
-  if (!mirror_.empty()) mirror_.resize(used);
   stats_.lights = n;
   stats_.nodes = used;
   stats_.bytes = used * (sizeof(Node) + sizeof(RGB)) +

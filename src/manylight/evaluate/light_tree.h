@@ -163,6 +163,7 @@ class LightTree {
     float lambert = 0.f, lobe_peak = kInfinity;
   };
   bool has_mirror_cones() const { return !mirror_.empty(); }
+  // Omni nodes only (i < the omni tree's node count).
   const MirrorCone& mirror_cone(uint32_t i) const { return mirror_[i]; }
   // Scalar weight of VPL j's own light (what its representative share is measured against).
   float light_weight(uint32_t vpl) const { return light_weight_[vpl]; }
