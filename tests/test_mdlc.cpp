@@ -156,9 +156,11 @@ AccuracyStats accuracy(const Scene& s, size_t n_vpls, int spp, const char* label
 }  // namespace
 
 TEST(MultidimensionalLightcuts, TwoPercentKeepsPixelsCloseWithFewerPairsThanSeparateCuts) {
-  for (int which = 0; which < 2; ++which) {
-    Scene s = which == 0 ? cornell(16) : mixed_scene(16);
-    AccuracyStats a = accuracy(s, 3000, 8, which == 0 ? "cornell" : "mixed");
+  // The third scene has a rough-plastic floor and a principled box: glossy VPLs whose split,
+  // off-mirror bounds (glossy_node_weight) MDLC uses toward whole gather clusters.
+  for (int which = 0; which < 3; ++which) {
+    Scene s = which == 0 ? cornell(16) : mixed_scene(16, which == 2);
+    AccuracyStats a = accuracy(s, 3000, 8, which == 0 ? "cornell" : which == 1 ? "mixed" : "glossy floor");
     EXPECT_EQ(a.bound_violations, 0);
     EXPECT_GT(a.pixels, 150);
     EXPECT_LT(std::abs(a.mean_signed), 0.01) << "unbiased over the representatives";

@@ -190,25 +190,27 @@ float geometric_bound(const LightTree& tree, uint32_t node, const Vec3& x, float
   return cos_bound * inv_d2;
 }
 
-namespace {
-
-// The node's weight, or for omni nodes of glossy VPLs the smaller split bound
-//   lambert * cos_y + lobe,  lobe = lobe_off[k] for the largest k such that every direction
-// from its lights (grown by the sphere radius) to x is at least kMirrorAngles[k] away from
-// every light's mirror direction (angle(x - y_j, r_j) >= θ_min - θ_cone >= kMirrorAngles[k]),
-// else lobe_peak; cos_y: the node's emission cosine bound toward x (1 without a cone).
-float glossy_weight(const LightTree& tree, uint32_t node, const Vec3& x, bool spheres, float cos_y) {
+// lambert * cos_y + lobe, lobe = lobe_off[k] for the largest k such that every direction in the
+// box is at least kMirrorAngles[k] away from every light's mirror direction (angle(x - y_j, r_j)
+// >= θ_min - θ_cone >= kMirrorAngles[k]), else lobe_peak.
+float glossy_node_weight(const LightTree& tree, uint32_t node, const Vec3& dir_lo, const Vec3& dir_hi, float cos_y) {
   const float w = tree.weight(node);
   if (tree.kind(node) != LightTreeKind::Omni || !tree.has_mirror_cones()) return w;
   const LightTree::MirrorCone& m = tree.mirror_cone(node);
   float lobe = m.lobe_peak;
   if (m.cos_limit[0] >= -1.f) {
-    const Vec3 r(spheres ? tree.radius_max(node) : 0.f);
-    const float cw = widen_cos(max_cos_to_box(m.axis, x - tree.hi(node) - r, x - tree.lo(node) + r));
-    const int k = widest_band(m.cos_limit, cw);
+    const int k = widest_band(m.cos_limit, widen_cos(max_cos_to_box(m.axis, dir_lo, dir_hi)));
     if (k >= 0) lobe = m.lobe_off[size_t(k)];
   }
   return std::min(w, (m.lambert * cos_y + lobe) * kBoundSlack);
+}
+
+namespace {
+
+// glossy_node_weight toward receiver x (the lights' box grown by the sphere radius).
+float glossy_weight(const LightTree& tree, uint32_t node, const Vec3& x, bool spheres, float cos_y) {
+  const Vec3 r(spheres ? tree.radius_max(node) : 0.f);
+  return glossy_node_weight(tree, node, x - tree.hi(node) - r, x - tree.lo(node) + r, cos_y);
 }
 
 float bound_impl(const ReceiverBounds& rb, const LightTree& tree, uint32_t node, bool importance) {

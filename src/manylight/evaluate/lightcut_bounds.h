@@ -143,6 +143,12 @@ MaterialBound material_bound(const ReceiverBounds& rb, const LightTree& tree, ui
 float geometric_bound(const LightTree& tree, uint32_t node, const Vec3& x, float min_d2 = 0.f, bool spheres = false,
                       float* cos_out = nullptr);
 
+// The node's weight, or for omni nodes of glossy VPLs the smaller split bound (the file
+// comment's "glossy") toward receivers whose directions from the node's lights all lie in the
+// box [dir_lo, dir_hi]; cos_y: the node's emission cosine bound toward them (1 without a cone).
+// cluster_bound uses it for one receiver, multidimensional Lightcuts for a gather cluster.
+float glossy_node_weight(const LightTree& tree, uint32_t node, const Vec3& dir_lo, const Vec3& dir_hi, float cos_y);
+
 // lum(I_C) M G with the clamp: the bound on the luminance the node can send to the receiver.
 // 0 when the node is black, beyond the receiver's max_vpl_depth, or entirely behind it.
 float cluster_bound(const ReceiverBounds& rb, const LightTree& tree, uint32_t node);

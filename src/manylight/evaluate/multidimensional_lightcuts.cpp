@@ -128,8 +128,7 @@ class GatherTree {
 // Upper bound of sum over gather samples i in G and lights j in C of lum(w_i M(i, j)) with
 // visibility 1 (the header's pair bound).
 float pair_bound(const GatherNode& g, const LightTree& tree, uint32_t c, float g_bound) {
-  const float w = tree.weight(c);
-  if (!(w > 0.f) || !(g.strength > 0.f) || tree.min_depth(c) > g.max_vpl_depth) return 0.f;
+  if (!(tree.weight(c) > 0.f) || !(g.strength > 0.f) || tree.min_depth(c) > g.max_vpl_depth) return 0.f;
   const LightTreeKind kind = tree.kind(c);
   // Directions from the receivers toward the lights.
   Vec3 dlo, dhi;
@@ -146,18 +145,20 @@ float pair_bound(const GatherNode& g, const LightTree& tree, uint32_t c, float g
     if (!(cm > 0.f)) return 0.f;  // every light is below every receiver's hemisphere
     cos_x = g.all_lambertian ? std::min(1.f, cm) : 1.f;
   }
-  float geo = 1.f;
+  float geo = 1.f, cos_y = 1.f;
   if (kind != LightTreeKind::Directional) {
     const float d2 = distance2_to_box(Vec3(0.f), dlo, dhi) * kDist2Slack;
-    float cos_y = 1.f;
-    if (kind == LightTreeKind::Oriented && tree.cos_half(c) > -1.f) {
-      // Directions from the lights toward the receivers against the emission cone.
+    if (tree.cos_half(c) > -1.f) {
+      // Directions from the lights toward the receivers against the emission cone (oriented
+      // lights; omni ones with a cone send nothing below their planes).
       float cy = max_cos_to_box(tree.axis(c), -dhi, -dlo);
       cos_y = std::max(0.f, widen_cos(widen_by_cone(cy, tree.cos_half(c))));
       if (cos_y == 0.f) return 0.f;
     }
-    geo = d2 > 0.f ? cos_y / d2 : kInfinity;
+    geo = d2 > 0.f ? (kind == LightTreeKind::Oriented ? cos_y : 1.f) / d2 : kInfinity;
   }
+  // Glossy VPL clusters: their split, off-mirror bound toward the whole gather cluster.
+  const float w = glossy_node_weight(tree, c, -dhi, -dlo, cos_y);
   float term = cos_x * geo;
   // The point-VPL kernel bounds G_b = min(G, b) for surface and oriented VPLs: with Lambertian
   // receivers (A holds f itself) the entry is at most A b I.
