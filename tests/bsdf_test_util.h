@@ -46,6 +46,26 @@ inline std::vector<std::pair<std::string, BSDFRef>> reflection_bsdfs() {
   };
 }
 
+// reflection_bsdfs() and the narrow, anisotropic, eta < 1 and two-sided glossy lobes that the
+// bound tests (max_f_cos, off-mirror, grazing, max_f) also sample.
+inline std::vector<std::pair<std::string, BSDFRef>> glossy_bound_bsdfs() {
+  using MT = MicrofacetType;
+  auto all = reflection_bsdfs();
+  all.push_back({"roughconductor ggx 0.02", make_rough_conductor(MT::GGX, 0.02f, 0.02f, RGB(0.f), RGB(1.f), C(1.f))});
+  all.push_back({"roughconductor ggx 0.05", make_rough_conductor(MT::GGX, 0.05f, 0.05f, RGB(0.2f), RGB(3.f), C(1.f))});
+  all.push_back({"roughconductor ggx 0.1", make_rough_conductor(MT::GGX, 0.1f, 0.1f, RGB(0.2f), RGB(3.f), C(1.f))});
+  all.push_back({"roughconductor beckmann 0.05x0.2",
+                 make_rough_conductor(MT::Beckmann, 0.05f, 0.2f, RGB(0.2f), RGB(3.f), C(1.f))});
+  all.push_back({"principled r=1", make_principled(C(1.f), 0.f, 1.f, 0.5f)});
+  all.push_back({"principled r=0.2", make_principled(C(0.8f), 0.5f, 0.2f, 0.5f)});
+  all.push_back({"principled r=0.2 metal", make_principled(C(0.8f), 0.9f, 0.2f, 0.5f)});
+  all.push_back({"roughplastic beckmann 0.05", make_rough_plastic(MT::Beckmann, 0.05f, 1.5f, 1.f, C(0.2f), C(1.f), false)});
+  all.push_back({"roughplastic beckmann 0.1", make_rough_plastic(MT::Beckmann, 0.1f, 1.5f, 1.f, C(0.5f), C(1.f), true)});
+  all.push_back({"roughplastic eta<1", make_rough_plastic(MT::GGX, 0.08f, 1.f, 1.5f, C(0.5f), C(1.f), false)});
+  all.push_back({"twosided roughplastic", make_twosided(make_rough_plastic(MT::GGX, 0.1f, 1.5f, 1.f, C(0.5f), C(1.f), true))});
+  return all;
+}
+
 // White furnace: E[weight] over sample() is the albedo (integral of f cos, delta lobes
 // included) for the given wo.
 struct Furnace {

@@ -155,11 +155,7 @@ TEST(BsdfFurnace, DielectricRadianceScaling) {
 TEST(BsdfBounds, MaxFCosIsAnUpperBound) {
   BSDFContext ctx;
   PCG32 rng(21, 22);
-  auto all = reflection_bsdfs();
-  all.push_back({"roughconductor ggx 0.02", make_rough_conductor(MicrofacetType::GGX, 0.02f, 0.02f, RGB(0.f), RGB(1.f), C(1.f))});
-  all.push_back({"principled r=1", make_principled(C(1.f), 0.f, 1.f, 0.5f)});
-  all.push_back({"roughplastic beckmann 0.05", make_rough_plastic(MicrofacetType::Beckmann, 0.05f, 1.5f, 1.f, C(0.2f), C(1.f), false)});
-  all.push_back({"roughplastic eta<1", make_rough_plastic(MicrofacetType::GGX, 0.08f, 1.f, 1.5f, C(0.5f), C(1.f), false)});
+  auto all = glossy_bound_bsdfs();
   for (auto& [name, b] : all)
     for (float th : {0.f, 30.f, 60.f, 85.f}) {
       Vec3 wo = dir(th, 15.f);
@@ -183,13 +179,8 @@ TEST(BsdfBounds, OffMirrorBoundHoldsAndIsTighterForGlossyLobes) {
   // lobes that fall off from the mirror), against max_f_cos_off_mirror.
   BSDFContext ctx;
   PCG32 rng(31, 32);
-  auto all = reflection_bsdfs();
-  all.push_back({"roughconductor ggx 0.1", make_rough_conductor(MicrofacetType::GGX, 0.1f, 0.1f, RGB(0.2f), RGB(3.f), C(1.f))});
-  all.push_back({"roughconductor beckmann 0.05x0.2",
-                 make_rough_conductor(MicrofacetType::Beckmann, 0.05f, 0.2f, RGB(0.2f), RGB(3.f), C(1.f))});
-  all.push_back({"principled r=0.2", make_principled(C(0.8f), 0.5f, 0.2f, 0.5f)});
+  auto all = glossy_bound_bsdfs();
   size_t tighter = 0, with_lambert = 0;
-  all.push_back({"twosided roughplastic", make_twosided(make_rough_plastic(MicrofacetType::GGX, 0.1f, 1.5f, 1.f, C(0.5f), C(1.f), true))});
   for (auto& [name, b] : all)
     for (float th : {0.f, 30.f, 60.f, 85.f})
       for (float angle_deg : {0.f, 6.f, 10.f, 25.f, 50.f, 60.f}) {
@@ -227,14 +218,7 @@ TEST(BsdfBounds, GrazingAndMaxFBoundsHoldAndTightenGlossyLobes) {
   // cos_max and one just above the horizon (where the microfacet f peaks).
   BSDFContext ctx;
   PCG32 rng(41, 42);
-  auto all = reflection_bsdfs();
-  all.push_back({"roughconductor ggx 0.05", make_rough_conductor(MicrofacetType::GGX, 0.05f, 0.05f, RGB(0.2f), RGB(3.f), C(1.f))});
-  all.push_back({"roughconductor beckmann 0.05x0.2",
-                 make_rough_conductor(MicrofacetType::Beckmann, 0.05f, 0.2f, RGB(0.2f), RGB(3.f), C(1.f))});
-  all.push_back({"roughplastic beckmann 0.1", make_rough_plastic(MicrofacetType::Beckmann, 0.1f, 1.5f, 1.f, C(0.5f), C(1.f), true)});
-  all.push_back({"principled r=0.2 metal", make_principled(C(0.8f), 0.9f, 0.2f, 0.5f)});
-  all.push_back({"twosided roughplastic", make_twosided(make_rough_plastic(MicrofacetType::GGX, 0.1f, 1.5f, 1.f, C(0.5f), C(1.f), true))});
-  all.push_back({"roughplastic eta<1", make_rough_plastic(MicrofacetType::GGX, 0.08f, 1.f, 1.5f, C(0.5f), C(1.f), false)});
+  auto all = glossy_bound_bsdfs();
   size_t tighter = 0;
   for (auto& [name, b] : all)
     for (float th : {0.f, 30.f, 60.f, 85.f}) {

@@ -17,6 +17,16 @@ using namespace lightcuts_test;
 
 namespace {
 
+// An unbounded point kernel and default Lightcuts, both prepared for one VPL set.
+struct Prepared {
+  PointVPLKernel kernel{kInfinity, kInfinity};
+  LightcutsEvaluator lc{LightcutsOptions{}};
+  Prepared(const Scene& s, const VPLSet& set) {
+    kernel.prepare(s, set);
+    lc.prepare(s, set);
+  }
+};
+
 // Reconstruction cuts (default options) over the camera grid of `s`, and plain Lightcuts at
 // every valid pixel beside them (luminances, in the same order).
 struct AgainstLightcuts {
@@ -35,10 +45,9 @@ struct AgainstLightcuts {
 };
 
 AgainstLightcuts reconstruct_against_lightcuts(const Scene& s, const VPLSet& set) {
-  PointVPLKernel kernel(kInfinity, kInfinity);
-  kernel.prepare(s, set);
-  LightcutsEvaluator lc(LightcutsOptions{});
-  lc.prepare(s, set);
+  Prepared prep(s, set);
+  const PointVPLKernel& kernel = prep.kernel;
+  const LightcutsEvaluator& lc = prep.lc;
   ReceiverGrid g = camera_grid(s);
   AgainstLightcuts out;
   std::vector<RGB> img = ReconstructionCuts(lc, ReconstructionOptions{}).shade(s, g, set, kernel, out.counts);
@@ -57,10 +66,9 @@ AgainstLightcuts reconstruct_against_lightcuts(const Scene& s, const VPLSet& set
 TEST(LightcutsReconstruction, SpacingOneIsLightcuts) {
   Scene s = cornell(12);
   VPLSet set = make_vpls(s, 1500, 2);
-  PointVPLKernel kernel(kInfinity, kInfinity);
-  kernel.prepare(s, set);
-  LightcutsEvaluator lc(LightcutsOptions{});
-  lc.prepare(s, set);
+  Prepared prep(s, set);
+  const PointVPLKernel& kernel = prep.kernel;
+  const LightcutsEvaluator& lc = prep.lc;
   ReceiverGrid g = camera_grid(s);
   ReconstructionOptions o;
   o.spacing = 1;
@@ -146,10 +154,9 @@ TEST(LightcutsReconstruction, FurtherSamplesPerPixelReuseTheFirstGridsSamples) {
   // Lightcuts at its own receivers.
   Scene s = cornell(64);
   const VPLSet set = make_vpls(s, 3000, 6);
-  PointVPLKernel kernel(kInfinity, kInfinity);
-  kernel.prepare(s, set);
-  LightcutsEvaluator lc(LightcutsOptions{});
-  lc.prepare(s, set);
+  Prepared prep(s, set);
+  const PointVPLKernel& kernel = prep.kernel;
+  const LightcutsEvaluator& lc = prep.lc;
   ReconstructionCuts rc(lc, ReconstructionOptions{});
   const ReceiverGrid first = camera_grid(s), second = camera_grid(s, 7);
   ReconstructionPlan plan;

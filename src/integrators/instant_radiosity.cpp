@@ -254,14 +254,16 @@ void InstantRadiosity::render_pass(const Scene& scene, const RenderOptions& opt,
   }
   singularity_->split_shading_seconds(t_shade.seconds(), stats);  // "shading" (+ "compensation")
   // §5: the share of the VPL lighting that bounding removed (0 when unbounded).
-  stats.values["bounding_removed_fraction"] = unbounded_sum_ > 0 ? 1.0 - bounded_sum_ / unbounded_sum_ : 0.0;
+  const ShadeCounts& p = pass_sum_;
+  stats.values["bounding_removed_fraction"] =
+      p.unbounded_luminance > 0 ? 1.0 - p.bounded_luminance / p.unbounded_luminance : 0.0;
   // Evaluator figures over all passes so far: shadow rays per shaded receiver and, for the
   // cut-based evaluators, the cut sizes (§6.2).
-  if (receivers_sum_ > 0) {
-    stats.values["shadow_rays_per_receiver"] = double(eval_rays_sum_) / double(receivers_sum_);
-    if (cut_sum_ > 0) {
-      stats.values["avg_cut_size"] = double(cut_sum_) / double(receivers_sum_);
-      stats.values["max_cut_size"] = double(max_cut_);
+  if (p.receivers > 0) {
+    stats.values["shadow_rays_per_receiver"] = double(p.shadow_rays) / double(p.receivers);
+    if (p.cut_size > 0) {
+      stats.values["avg_cut_size"] = double(p.cut_size) / double(p.receivers);
+      stats.values["max_cut_size"] = double(p.max_cut_size);
     }
   }
 }
@@ -285,12 +287,12 @@ void InstantRadiosity::render_pass_pixels(const Scene& scene, const RenderOption
                   }
                   return L;
                 });
-  bounded_sum_ += bounded.load();
-  unbounded_sum_ += unbounded.load();
-  receivers_sum_ += receivers.load();
-  eval_rays_sum_ += eval_rays.load();
-  cut_sum_ += cut.load();
-  max_cut_ = std::max(max_cut_, max_cut.load());
+  pass_sum_.add(ShadeCounts{.shadow_rays = eval_rays.load(),
+                            .bounded_luminance = bounded.load(),
+                            .unbounded_luminance = unbounded.load(),
+                            .cut_size = cut.load(),
+                            .max_cut_size = max_cut.load(),
+                            .receivers = receivers.load()});
 }
 
 std::unique_ptr<Integrator> create_instant_radiosity(const ParamSet& params) {

@@ -105,10 +105,10 @@ class InstantRadiosity final : public Integrator {
   mutable std::unique_ptr<VPLKernel> kernel_;
   std::unique_ptr<IRSingularity> singularity_;  // parameter `singularity` (ir_singularity.h)
   LocalCompensation local_comp_;  // singularity=screen-space|local (ir_local_compensation.h)
-  double bounded_sum_ = 0, unbounded_sum_ = 0;
-  uint64_t receivers_sum_ = 0, eval_rays_sum_ = 0, cut_sum_ = 0, max_cut_ = 0;
+  // The evaluator's figures over all passes so far (shadow_rays: the evaluator's own).
+  ShadeCounts pass_sum_;
   int reconstruction_ = 0;  // spacing of the reconstruction-cut samples; 0: off
-  uint64_t rc_samples_ = 0, rc_pixels_ = 0, rc_discarded_ = 0;
+  uint64_t rc_samples_ = 0, rc_pixels_ = 0;
 };
 
 std::unique_ptr<Integrator> create_instant_radiosity(const ParamSet& params);

@@ -216,12 +216,12 @@ void InstantRadiosity::render_pass_local_compensation(const Scene& scene, const 
     stats.values["local_vpls"] += double(lv_counts.local_vpls);
     stats.values["local_vpl_contributions"] += double(lv_counts.contributions);
   }
-  bounded_sum_ += bounded.load();
-  unbounded_sum_ += unbounded.load();
-  receivers_sum_ += n_receivers.load();
-  eval_rays_sum_ += eval_rays.load();
-  cut_sum_ += cut.load();
-  max_cut_ = std::max(max_cut_, max_cut.load());
+  pass_sum_.add(ShadeCounts{.shadow_rays = eval_rays.load(),
+                            .bounded_luminance = bounded.load(),
+                            .unbounded_luminance = unbounded.load(),
+                            .cut_size = cut.load(),
+                            .max_cut_size = max_cut.load(),
+                            .receivers = n_receivers.load()});
 }
 
 }  // namespace ml

@@ -58,12 +58,7 @@ void InstantRadiosity::render_pass_matrix(const Scene& scene, const RenderOption
     ShadeCounts sc;
     const uint64_t seed = hash_combine(hash_combine(opt.seed, uint64_t(pass) + 1), uint64_t(s));
     matrix_evaluator_->shade_all(scene, rec, set, *kernel_, seed, vpl_light, sc, stats);
-    counts.shadow_rays += sc.shadow_rays;
-    counts.cut_size += sc.cut_size;
-    counts.receivers += sc.receivers;
-    counts.max_cut_size = std::max(counts.max_cut_size, sc.max_cut_size);
-    counts.bounded_luminance += sc.bounded_luminance;
-    counts.unbounded_luminance += sc.unbounded_luminance;
+    counts.add(sc);
     std::vector<RGB> sample = L;
     for (size_t k = 0; k < slot.size(); ++k) sample[slot[k]] += beta[slot[k]] * vpl_light[k];
     LocalCounts lc;
@@ -75,12 +70,7 @@ void InstantRadiosity::render_pass_matrix(const Scene& scene, const RenderOption
   // The same figures as the per-pixel loop (bounding shares not weighted by the camera path's
   // throughput, as with reconstruction cuts: exact for receivers seen directly).
   stats.shadow_rays += counts.shadow_rays;
-  eval_rays_sum_ += counts.shadow_rays;
-  cut_sum_ += counts.cut_size;
-  receivers_sum_ += counts.receivers;
-  max_cut_ = std::max(max_cut_, counts.max_cut_size);
-  bounded_sum_ += counts.bounded_luminance;
-  unbounded_sum_ += counts.unbounded_luminance;
+  pass_sum_.add(counts);
 }
 
 }  // namespace ml

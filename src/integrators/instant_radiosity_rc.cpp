@@ -65,23 +65,16 @@ void InstantRadiosity::render_pass_reconstruction(const Scene& scene, const Rend
 
   // The same figures as the per-pixel loop (bounding shares are not weighted by the camera
   // path's throughput here: exact for receivers seen directly).
-  const ShadeCounts* parts[2] = {&rcounts.samples, &rcounts.reconstructed};
-  for (const ShadeCounts* c : parts) {
+  for (const ShadeCounts* c : {&rcounts.samples, &rcounts.reconstructed}) {
     stats.shadow_rays += c->shadow_rays;
-    eval_rays_sum_ += c->shadow_rays;
-    cut_sum_ += c->cut_size;
-    receivers_sum_ += c->receivers;
-    max_cut_ = std::max(max_cut_, c->max_cut_size);
-    bounded_sum_ += c->bounded_luminance;
-    unbounded_sum_ += c->unbounded_luminance;
+    pass_sum_.add(*c);
   }
-  rc_discarded_ += rcounts.reconstructed.discarded_clusters;
   rc_samples_ += rcounts.sample_count;
   rc_pixels_ += rcounts.sample_count + rcounts.reconstructed_count;
   stats.values["reconstruction_sample_fraction"] = rc_pixels_ ? double(rc_samples_) / double(rc_pixels_) : 0.0;
   const uint64_t reconstructed = rc_pixels_ - rc_samples_;
   stats.values["reconstruction_discarded_per_pixel"] =
-      reconstructed ? double(rc_discarded_) / double(reconstructed) : 0.0;
+      reconstructed ? double(pass_sum_.discarded_clusters) / double(reconstructed) : 0.0;  // samples discard none
 }
 
 }  // namespace ml

@@ -1,6 +1,7 @@
 // The evaluate stage (DESIGN.md): which entries of the many-light matrix are computed for a
 // receiver. Brute force computes them all (Eq. 8); Lightcuts, MRCS and the others pick fewer.
 #pragma once
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,16 @@ struct ShadeCounts {
   // Reconstruction cuts: clusters discarded because every nearby sample saw them occluded.
   uint64_t discarded_clusters = 0;
   uint64_t receivers = 0;
+  // Adds o's counters (receivers included; max_cut_size as a maximum).
+  void add(const ShadeCounts& o) {
+    shadow_rays += o.shadow_rays;
+    bounded_luminance += o.bounded_luminance;
+    unbounded_luminance += o.unbounded_luminance;
+    cut_size += o.cut_size;
+    max_cut_size = std::max(max_cut_size, o.max_cut_size);
+    discarded_clusters += o.discarded_clusters;
+    receivers += o.receivers;
+  }
 };
 
 // Per-thread scratch memory, reused across receivers so the hot loop never allocates.

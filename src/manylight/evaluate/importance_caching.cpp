@@ -166,7 +166,7 @@ void ImportanceCachingEvaluator::shade_all(const Scene& scene, const ImageReceiv
       }
     }
   });
-  for (const ShadeCounts& p : partial) add_counts(counts, p);
+  for (const ShadeCounts& p : partial) counts.add(p);
   stats.add_seconds("importance_caching_render", t.seconds());
   stats.values["importance_caching_caches"] = double(nc);
 }

@@ -62,9 +62,10 @@ enum class LightTreeKind : uint8_t { Omni = 0, Oriented = 1, Directional = 2 };
 inline constexpr int kMirrorLevels = 4;
 inline constexpr std::array<float, kMirrorLevels> kMirrorAngles = {0.105f, 0.209f, 0.436f, 0.873f};  // 6, 12, 25, 50 deg
 inline constexpr int kLightTreeKinds = 3;
-// An array of the mirror levels with every entry v.
-constexpr std::array<float, kMirrorLevels> mirror_levels_filled(float v) {
-  std::array<float, kMirrorLevels> a{};
+// An array of N floats, every entry v (bounds default to infinite, limits to "never").
+template <size_t N>
+constexpr std::array<float, N> array_filled(float v) {
+  std::array<float, N> a{};
   a.fill(v);
   return a;
 }
@@ -88,7 +89,7 @@ struct TreeLight {
   bool has_mirror = false;
   Vec3 mirror;
   float lambert = 0.f, lobe_peak = kInfinity;  // unset lobes bound nothing (min with the weight)
-  std::array<float, kMirrorLevels> lobe_off = mirror_levels_filled(kInfinity);
+  std::array<float, kMirrorLevels> lobe_off = array_filled<kMirrorLevels>(kInfinity);
   LightTreeKind kind = LightTreeKind::Omni;
 };
 
@@ -158,8 +159,8 @@ class LightTree {
   struct MirrorCone {
     Vec3 axis;
     float cos_half = -1.f;
-    std::array<float, kMirrorLevels> lobe_off = mirror_levels_filled(kInfinity);
-    std::array<float, kMirrorLevels> cos_limit = mirror_levels_filled(-2.f);
+    std::array<float, kMirrorLevels> lobe_off = array_filled<kMirrorLevels>(kInfinity);
+    std::array<float, kMirrorLevels> cos_limit = array_filled<kMirrorLevels>(-2.f);
     float lambert = 0.f, lobe_peak = kInfinity;
   };
   bool has_mirror_cones() const { return !mirror_.empty(); }

@@ -68,7 +68,7 @@ float distance2_to_box(const Vec3& x, const Vec3& lo, const Vec3& hi) {
   return d2;
 }
 
-ReceiverBounds make_receiver_bounds(const Receiver& r, float g_bound) {
+ReceiverBounds make_receiver_bounds(const Receiver& r, float g_bound, bool grazing_bounds) {
   ReceiverBounds rb;
   rb.x = r.si.p;
   rb.n_side = r.wo.z >= 0.f ? r.si.ns() : -r.si.ns();
@@ -81,7 +81,9 @@ ReceiverBounds make_receiver_bounds(const Receiver& r, float g_bound) {
   rb.m = std::max(0.f, rb.m);
   if (!std::isfinite(rb.m)) rb.m = kInfinity;
   rb.reflect_only = !(bsdf.lobes() & kLobeTransmission);
-  if (!rb.lambertian && rb.reflect_only && rb.m > 0.f) {
+  if (rb.lambertian) {
+    rb.f_max = rb.m;
+  } else if (rb.reflect_only && rb.m > 0.f) {
     for (int k = 0; k < kReceiverMirrorBands; ++k) {
       const float off = bsdf.max_f_cos_off_mirror(r.ctx, r.wo, kReceiverMirrorAngles[size_t(k)]);
       rb.m_off[size_t(k)] = std::min(rb.m, std::max(0.f, off));
@@ -91,25 +93,22 @@ ReceiverBounds make_receiver_bounds(const Receiver& r, float g_bound) {
       rb.mirror_frame = Frame::from_normal(normalize(r.si.shading.to_world(Vec3(-r.wo.x, -r.wo.y, r.wo.z))));
     else
       rb.m_off.fill(kInfinity);
-  }
-  if (rb.lambertian) {
-    rb.f_max = rb.m;
-  } else if (rb.reflect_only && rb.m > 0.f) {
-    rb.f_max = std::max(0.f, bsdf.max_f(r.ctx, r.wo));
-    if (!std::isfinite(rb.f_max)) rb.f_max = kInfinity;
-    for (int k = 0; k < ReceiverBounds::kGrazingBands; ++k) {
-      const float graze = bsdf.max_f_cos_grazing(r.ctx, r.wo, std::ldexp(1.f, -(k + 1)));
-      rb.m_grazing[size_t(k)] = std::min(rb.m, std::max(0.f, graze));
+    if (grazing_bounds) {
+      const float f_max = bsdf.max_f(r.ctx, r.wo);
+      rb.f_max = std::isfinite(f_max) ? std::max(0.f, f_max) : kInfinity;
+      for (int k = 0; k < ReceiverBounds::kGrazingBands; ++k) {
+        const float graze = bsdf.max_f_cos_grazing(r.ctx, r.wo, std::ldexp(1.f, -(k + 1)));
+        rb.m_grazing[size_t(k)] = std::min(rb.m, std::max(0.f, graze));
+      }
     }
-    rb.grazing = true;
   }
   rb.max_vpl_depth = r.max_vpl_depth;
   rb.g_bound = g_bound > 0.f ? g_bound : kInfinity;
   return rb;
 }
 
-ReceiverBounds make_receiver_bounds(const Receiver& r, const VPLKernel& kernel) {
-  ReceiverBounds rb = make_receiver_bounds(r, kernel_g_bound(kernel));
+ReceiverBounds make_receiver_bounds(const Receiver& r, const VPLKernel& kernel, bool grazing_bounds) {
+  ReceiverBounds rb = make_receiver_bounds(r, kernel_g_bound(kernel), grazing_bounds);
   rb.spheres = dynamic_cast<const VSLKernel*>(&kernel) != nullptr;
   return rb;
 }
@@ -151,7 +150,7 @@ MaterialBound material_bound(const ReceiverBounds& rb, const LightTree& tree, ui
       const int k = widest_band(kReceiverMirrorCos, c);
       if (k >= 0) mb.f_cos = std::min(mb.f_cos, rb.m_off[size_t(k)]);
     }
-    if (rb.grazing && cmax < 0.5f) {
+    if (cmax < 0.5f) {  // (m_grazing is infinite where no grazing bound was computed)
       // A band 2^-(k+1) >= cmax: with cmax = frac 2^e, frac in [1/2, 1), k = -e - 1 gives
       // 2^e > cmax (the smallest such power unless cmax is one itself); cmax < 1/2: k >= 0.
       int e = 0;

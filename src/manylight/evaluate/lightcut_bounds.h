@@ -102,20 +102,11 @@ struct ReceiverBounds {
   // in m_off[k] the bound of f |cos| at least kReceiverMirrorAngles[k] away from it (every
   // entry infinite: no off-mirror bound).
   Frame mirror_frame;
-  std::array<float, kReceiverMirrorBands> m_off = [] {
-    std::array<float, kReceiverMirrorBands> a{};
-    a.fill(kInfinity);
-    return a;
-  }();
+  std::array<float, kReceiverMirrorBands> m_off = array_filled<kReceiverMirrorBands>(kInfinity);
   // Non-Lambertian reflect-only receivers: max_f_cos_grazing(wo, 2^-(k+1)) in m_grazing[k],
-  // for nodes whose every direction has cos <= 2^-(k+1) (material_bound; used when grazing).
+  // for nodes whose every direction has cos <= 2^-(k+1) (material_bound; infinite: none).
   static constexpr int kGrazingBands = 8;
-  std::array<float, kGrazingBands> m_grazing = [] {
-    std::array<float, kGrazingBands> a{};
-    a.fill(kInfinity);
-    return a;
-  }();
-  bool grazing = false;
+  std::array<float, kGrazingBands> m_grazing = array_filled<kGrazingBands>(kInfinity);
   float f_max = kInfinity;  // >= f(wo, wi) for every wi (BSDF::max_f; ρ/π when Lambertian)
   bool lambertian = false;
   bool reflect_only = true;
@@ -123,10 +114,12 @@ struct ReceiverBounds {
   float g_bound = kInfinity;  // the kernel's b (infinite: G unbounded)
   bool spheres = false;       // the kernel is VSLKernel: nodes' radii are spheres
 };
-ReceiverBounds make_receiver_bounds(const Receiver& r, float g_bound);
+// grazing_bounds = false leaves glossy receivers without the grazing bands and f_max (Stochastic
+// Lightcuts: its cut must keep refining the receiver's own floor, stochastic_lightcuts.cpp).
+ReceiverBounds make_receiver_bounds(const Receiver& r, float g_bound, bool grazing_bounds = true);
 // For `kernel`: its G bound, and spheres when it is the VSL kernel (VPL::radius is then read
 // from the tree; with any other kernel radii are ignored: point bounds).
-ReceiverBounds make_receiver_bounds(const Receiver& r, const VPLKernel& kernel);
+ReceiverBounds make_receiver_bounds(const Receiver& r, const VPLKernel& kernel, bool grazing_bounds = true);
 // The kernel's bound b on G when it is the point-VPL kernel; infinite otherwise.
 float kernel_g_bound(const VPLKernel& kernel);
 

@@ -27,15 +27,6 @@ float dot(const float* a, const float* b, size_t d) {
 }
 }  // namespace
 
-void add_counts(ShadeCounts& a, const ShadeCounts& b) {
-  a.shadow_rays += b.shadow_rays;
-  a.bounded_luminance += b.bounded_luminance;
-  a.unbounded_luminance += b.unbounded_luminance;
-  a.cut_size += b.cut_size;
-  a.max_cut_size = std::max(a.max_cut_size, b.max_cut_size);
-  a.receivers += b.receivers;
-}
-
 std::vector<uint32_t> select_rows(const ImageReceivers& rec, size_t count, PCG32& rng) {
   const size_t n = rec.size();
   if (rec.pixel.size() != n)
@@ -391,7 +382,7 @@ void shade_representatives(const Scene& scene, const std::vector<Receiver>& rece
       }
     }
   });
-  for (const ShadeCounts& p : partial) add_counts(counts, p);
+  for (const ShadeCounts& p : partial) counts.add(p);
 }
 
 }  // namespace ml

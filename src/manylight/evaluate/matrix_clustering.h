@@ -100,7 +100,4 @@ void shade_representatives(const Scene& scene, const std::vector<Receiver>& rece
                            std::span<const uint32_t> targets, std::span<const Representative> reps,
                            const VPLSet& vpls, const VPLKernel& kernel, std::vector<RGB>& out, ShadeCounts& counts);
 
-// Adds b's counters to a (receivers included; max_cut_size as a maximum).
-void add_counts(ShadeCounts& a, const ShadeCounts& b);
-
 }  // namespace ml

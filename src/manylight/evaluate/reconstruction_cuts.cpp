@@ -111,14 +111,10 @@ std::array<size_t, 4> corner_pixels(const ReconstructionBlock& b, int width) {
   return {at(b.x0, b.y0), at(b.x1, b.y0), at(b.x0, b.y1), at(b.x1, b.y1)};
 }
 
+// One shade_cut() per entry: each is one receiver (shade_cut leaves `receivers` to its caller).
 void merge_counts(ShadeCounts& into, const std::vector<ShadeCounts>& from) {
   for (const ShadeCounts& c : from) {
-    into.shadow_rays += c.shadow_rays;
-    into.bounded_luminance += c.bounded_luminance;
-    into.unbounded_luminance += c.unbounded_luminance;
-    into.cut_size += c.cut_size;
-    into.max_cut_size = std::max(into.max_cut_size, c.max_cut_size);
-    into.discarded_clusters += c.discarded_clusters;
+    into.add(c);
     into.receivers += 1;
   }
 }

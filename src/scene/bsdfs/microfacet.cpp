@@ -122,17 +122,6 @@ float Microfacet::max_G1_below(float cos_max) const {
   return std::isfinite(l) ? std::min(1.f, (1.f + 1e-5f) / (1.f + l)) : 0.f;
 }
 
-float Microfacet::lobe_f_cos_grazing(const Vec3& wo, float cos_max) const {
-  if (wo.z <= 0.f || !(cos_max > 0.f)) return 0.f;
-  const float d = max_D_beyond(grazing_half_angle(wo.z, cos_max));
-  return d * G1(wo, Vec3(0, 0, 1)) * max_G1_below(cos_max) / (4.f * wo.z);
-}
-
-float Microfacet::lobe_f(const Vec3& wo) const {
-  if (wo.z <= 0.f) return 0.f;
-  return max_D() * G1(wo, Vec3(0, 0, 1)) * max_g1_over_cos_ / (4.f * wo.z);
-}
-
 float grazing_half_angle(float cos_o, float cos_max) {
   const float diff = std::acos(std::clamp(cos_max, -1.f, 1.f)) - std::acos(std::clamp(cos_o, -1.f, 1.f));
   return std::max(0.f, 0.5f * diff * (1.f - 1e-4f));

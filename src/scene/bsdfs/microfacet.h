@@ -53,12 +53,14 @@ class Microfacet {
   float max_G1_below(float cos_max) const;
   // Upper bound of G1(w) / w.z over all w: finite, since G1 falls like w.z at grazing.
   float max_G1_over_cos() const { return max_g1_over_cos_; }
-  // Bounds of the reflection lobe without Fresnel and tint, D(h) G1(wo) G1(wi) / (4 cos_o),
-  // for wo above the surface: its f cos_i over the wi with cos_i <= cos_max (h is then at least
-  // (theta_max - theta_o) / 2 from the normal, see grazing_half_angle), and its f (divided by
-  // cos_i) over all wi.
-  float lobe_f_cos_grazing(const Vec3& wo, float cos_max) const;
-  float lobe_f(const Vec3& wo) const;
+  // The reflection lobe's f cos_i, F D(h) G1(wo) G1(wi) / (4 cos_o), bounded from a bound `df`
+  // of F D over the half vectors in question and a bound `g1_wi` of G1(wi) (0 for wo below the
+  // surface). For example f cos_i over all wi: df = max_D() (F <= 1), g1_wi = 1; over the wi
+  // with cos_i <= c: df = max_D_beyond(grazing_half_angle(cos_o, c)), g1_wi = max_G1_below(c);
+  // f itself: g1_wi = max_G1_over_cos().
+  float lobe_f_cos_bound(const Vec3& wo, float df, float g1_wi) const {
+    return wo.z > 0.f ? df * G1(wo, Vec3(0, 0, 1)) * g1_wi / (4.f * wo.z) : 0.f;
+  }
   std::string to_string() const;
 
  private:

@@ -141,7 +141,7 @@ class Principled final : public BSDF {
     const float b_max = base_->eval(ctx.uv).max_component(), d = distr_.max_D_beyond(theta_h);
     const float df = std::min(da_(wo.z, theta_h) + metallic_ * b_max * d,
                               ((1.f - metallic_) + metallic_ * std::max(1.f, b_max)) * d);
-    return df * distr_.G1(wo, Vec3(0, 0, 1)) * g1_wi / (4.f * wo.z);
+    return distr_.lobe_f_cos_bound(wo, df, g1_wi);
   }
   // An upper bound of the diffuse part's f for this wo (over every wi).
   float diffuse_f(const BSDFContext& ctx, const Vec3& wo) const {

@@ -64,13 +64,15 @@ class RoughConductor final : public BSDF {
     return spec_->eval(ctx.uv).max_component() * distr_.max_D_beyond(0.5f * angle) * distr_.G1(wo, Vec3(0, 0, 1)) /
            (4.f * wo.z);
   }
-  // F <= 1 and the lobe's bounds (Microfacet::lobe_f_cos_grazing, lobe_f): conservative.
+  // F <= 1 and the lobe's bounds (Microfacet::lobe_f_cos_bound): conservative.
   float max_f_cos_grazing(const BSDFContext& ctx, const Vec3& wo, float cos_max) const override {
     if (cos_max >= 1.f) return max_f_cos(ctx, wo);
-    return spec_->eval(ctx.uv).max_component() * distr_.lobe_f_cos_grazing(wo, cos_max);
+    if (!(cos_max > 0.f)) return 0.f;
+    const float d = distr_.max_D_beyond(grazing_half_angle(wo.z, cos_max));
+    return spec_->eval(ctx.uv).max_component() * distr_.lobe_f_cos_bound(wo, d, distr_.max_G1_below(cos_max));
   }
   float max_f(const BSDFContext& ctx, const Vec3& wo) const override {
-    return spec_->eval(ctx.uv).max_component() * distr_.lobe_f(wo);
+    return spec_->eval(ctx.uv).max_component() * distr_.lobe_f_cos_bound(wo, distr_.max_D(), distr_.max_G1_over_cos());
   }
   std::string to_string() const override {
     return fmt::format("RoughConductor[distribution={}, eta=({}, {}, {}), k=({}, {}, {}), specular_reflectance={}]",

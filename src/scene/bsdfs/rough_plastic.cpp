@@ -143,8 +143,7 @@ class RoughPlastic final : public BSDF {
  private:
   // The glossy part's f cos_i bound with h beyond theta_h and G1(wi) <= g1_wi.
   float glossy_f_cos(const BSDFContext& ctx, const Vec3& wo, float theta_h, float g1_wi) const {
-    return spec_->eval(ctx.uv).max_component() * df_(wo.z, theta_h) * distr_.G1(wo, Vec3(0, 0, 1)) * g1_wi /
-           (4.f * wo.z);
+    return spec_->eval(ctx.uv).max_component() * distr_.lobe_f_cos_bound(wo, df_(wo.z, theta_h), g1_wi);
   }
   // Upper bound of the diffuse part's f for this wo (T(cos_i) <= 1).
   float diffuse_f(const BSDFContext& ctx, const Vec3& wo) const {
