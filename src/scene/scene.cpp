@@ -32,6 +32,7 @@ void Scene::build() {
     bounds_.expand(Vec3(-1.f));
     bounds_.expand(Vec3(1.f));
   }
+  enclosure_ = SceneEnclosure::find(meshes, bounds_);
   center_ = bounds_.center();
   radius_ = std::max(1e-3f, length(bounds_.extent()) * 0.5f);
   accel_ = std::make_unique<Accel>(meshes);
@@ -90,6 +91,7 @@ std::string Scene::to_string() const {
                               triangle_count(), bsdfs.size(), lights.size(), camera.to_string());
   for (size_t i = 0; i < bsdfs.size(); ++i) s += fmt::format("  bsdf {}: {}\n", i, bsdfs[i]->to_string());
   for (size_t i = 0; i < lights.size(); ++i) s += fmt::format("  light {}: {}\n", i, lights[i]->to_string());
+  s += fmt::format("  bounding box faces closed by geometry: {}\n", enclosure_.to_string());
   return s;
 }
 

@@ -12,6 +12,7 @@
 #include "core/sampling.h"
 #include "scene/bsdf.h"
 #include "scene/camera.h"
+#include "scene/enclosure.h"
 #include "scene/light.h"
 #include "scene/mesh.h"
 
@@ -66,6 +67,8 @@ class Scene {
   const LightSampler& light_sampler() const { return light_sampler_; }
   const std::vector<int>& infinite_lights() const { return infinite_lights_; }
   AABB bounds() const { return bounds_; }
+  // Which faces of bounds() geometry closes: what light from infinity cannot reach (enclosure.h).
+  const SceneEnclosure& enclosure() const { return enclosure_; }
   Vec3 bounding_center() const { return center_; }
   float bounding_radius() const { return radius_; }
   size_t triangle_count() const;
@@ -77,6 +80,7 @@ class Scene {
   LightSampler light_sampler_;
   std::vector<int> infinite_lights_;
   AABB bounds_;
+  SceneEnclosure enclosure_;
   Vec3 center_;
   float radius_ = 0;
 };

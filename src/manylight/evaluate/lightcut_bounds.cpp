@@ -113,6 +113,13 @@ ReceiverBounds make_receiver_bounds(const Receiver& r, const VPLKernel& kernel, 
   return rb;
 }
 
+ReceiverBounds make_receiver_bounds(const Scene& scene, const Receiver& r, const VPLKernel& kernel,
+                                    bool grazing_bounds) {
+  ReceiverBounds rb = make_receiver_bounds(r, kernel, grazing_bounds);
+  if (scene.enclosure().any_closed()) rb.enclosure = &scene.enclosure();
+  return rb;
+}
+
 float kernel_g_bound(const VPLKernel& kernel) {
   if (const auto* k = dynamic_cast<const PointVPLKernel*>(&kernel)) return k->g_bound();
   return kInfinity;
@@ -216,6 +223,9 @@ float bound_impl(const ReceiverBounds& rb, const LightTree& tree, uint32_t node,
   if (!(tree.weight(node) > 0.f) || tree.min_depth(node) > rb.max_vpl_depth) return 0.f;
   MaterialBound mb = material_bound(rb, tree, node);
   if (!(mb.f_cos > 0.f)) return 0.f;
+  if (rb.enclosure && tree.kind(node) == LightTreeKind::Directional &&
+      rb.enclosure->blocks(rb.x, tree.lo(node), tree.hi(node)))
+    return 0.f;
   float min_d2 = 0.f;
   if (importance) min_d2 = 0.25f * length_squared(tree.hi(node) - tree.lo(node));
   float cos_y = 1.f;

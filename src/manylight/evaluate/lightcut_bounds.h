@@ -40,6 +40,9 @@
 //             Lambertian parts are kept apart (BSDF::max_lambert_part) and scaled by the
 //             node's emission cosine bound, as an oriented node's: the bound is
 //             min(weight, lambert cos_y + lobe), the lobe at that angle or at its peak.
+//   sky       directional nodes whose every direction leaves the scene's box through faces
+//             that geometry closes (SceneEnclosure::blocks) are blocked for the receiver:
+//             bound 0 — exact, not a bound of V by 1 (the Sponza atrium's sky below the horizon).
 //   clamp     for oriented nodes, also <= f_max b I_C with f_max >= f_x (ρ/π for Lambertian
 //             receivers, exact; BSDF::max_f for the others, conservative), so that with a
 //             kernel that bounds G the bound is finite even inside the box, and Lightcuts
@@ -113,6 +116,9 @@ struct ReceiverBounds {
   uint32_t max_vpl_depth = ~0u;
   float g_bound = kInfinity;  // the kernel's b (infinite: G unbounded)
   bool spheres = false;       // the kernel is VSLKernel: nodes' radii are spheres
+  // The scene's closed bounding-box faces: directional nodes whose every direction they stop
+  // send exactly nothing (enclosure.h), so the bound is 0 there. Null: not used.
+  const SceneEnclosure* enclosure = nullptr;
 };
 // grazing_bounds = false leaves glossy receivers without the grazing bands and f_max (Stochastic
 // Lightcuts: its cut must keep refining the receiver's own floor, stochastic_lightcuts.cpp).
@@ -120,6 +126,9 @@ ReceiverBounds make_receiver_bounds(const Receiver& r, float g_bound, bool grazi
 // For `kernel`: its G bound, and spheres when it is the VSL kernel (VPL::radius is then read
 // from the tree; with any other kernel radii are ignored: point bounds).
 ReceiverBounds make_receiver_bounds(const Receiver& r, const VPLKernel& kernel, bool grazing_bounds = true);
+// The same, with the scene's enclosure (what the evaluators use).
+ReceiverBounds make_receiver_bounds(const Scene& scene, const Receiver& r, const VPLKernel& kernel,
+                                    bool grazing_bounds = true);
 // The kernel's bound b on G when it is the point-VPL kernel; infinite otherwise.
 float kernel_g_bound(const VPLKernel& kernel);
 

@@ -71,7 +71,7 @@ RGB LightcutsEvaluator::shade_cut(const Scene& scene, const Receiver& r, const V
   entries.clear();
   heap.clear();
   leaves.clear();
-  const ReceiverBounds rb = make_receiver_bounds(r, kernel);
+  const ReceiverBounds rb = make_receiver_bounds(scene, r, kernel);
   // Sphere kernels need the radii in the VPL records the tree was built from.
   if (rb.spheres && !tree_.has_radii() && tree_.light_count() > 0)
     fail("virtual spherical lights: the light tree has no radii; copy the kernel's radii into the VPLs before "

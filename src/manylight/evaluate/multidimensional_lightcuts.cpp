@@ -127,7 +127,8 @@ class GatherTree {
 
 // Upper bound of sum over gather samples i in G and lights j in C of lum(w_i M(i, j)) with
 // visibility 1 (the header's pair bound).
-float pair_bound(const GatherNode& g, const LightTree& tree, uint32_t c, float g_bound) {
+// `enclosure`: the scene's closed faces (null: none), which block whole directional clusters.
+float pair_bound(const GatherNode& g, const LightTree& tree, uint32_t c, float g_bound, const SceneEnclosure* enclosure) {
   if (!(tree.weight(c) > 0.f) || !(g.strength > 0.f) || tree.min_depth(c) > g.max_vpl_depth) return 0.f;
   const LightTreeKind kind = tree.kind(c);
   // Directions from the receivers toward the lights.
@@ -135,6 +136,7 @@ float pair_bound(const GatherNode& g, const LightTree& tree, uint32_t c, float g
   if (kind == LightTreeKind::Directional) {
     dlo = tree.lo(c);
     dhi = tree.hi(c);
+    if (enclosure && enclosure->blocks(g.lo, g.hi, dlo, dhi)) return 0.f;
   } else {
     dlo = tree.lo(c) - g.hi;
     dhi = tree.hi(c) - g.lo;
@@ -199,6 +201,7 @@ RGB MultidimensionalLightcuts::shade_pixel(const Scene& scene, const std::vector
   gt.pts.clear();
   heap.clear();
   const float b = kernel_g_bound(kernel);
+  const SceneEnclosure* enclosure = scene.enclosure().any_closed() ? &scene.enclosure() : nullptr;
   uint64_t key = samples.size();
   for (uint32_t i = 0; i < samples.size(); ++i) {
     const GatherSample& s = samples[i];
@@ -238,7 +241,7 @@ RGB MultidimensionalLightcuts::shade_pixel(const Scene& scene, const std::vector
   auto visit = [&](uint32_t gn, uint32_t c, const PairEntry* parent) {
     const GatherNode& g = gt.nodes[gn];
     const bool exact = g.leaf() && tree_.is_leaf(c);
-    const float bound = pair_bound(g, tree_, c, b);
+    const float bound = pair_bound(g, tree_, c, b, enclosure);
     if (!(bound > 0.f)) return;  // provably zero (exact pairs included: the bound covers them)
     ++pairs;
     const uint32_t rg = g.rep, rc = tree_.rep(c);

@@ -60,7 +60,7 @@ RGB StochasticLightcutsEvaluator::shade(const Scene& scene, const Receiver& r, c
   // refining the receiver's own floor (its clusters' bounds fall), and sampling inside those
   // large, nearby clusters by the distance-clamped importance is poor. Modern Hall, 160x90,
   // 10^4 VPLs, 8 passes: relMSE 0.7-9 with them, 0.09-0.11 without (0.12-0.16 before either).
-  const ReceiverBounds rb = make_receiver_bounds(r, kernel, false);
+  const ReceiverBounds rb = make_receiver_bounds(scene, r, kernel, false);
   // Sphere kernels need the radii in the VPL records the tree was built from.
   if (rb.spheres && !tree_.has_radii() && tree_.light_count() > 0)
     fail("virtual spherical lights: the light tree has no radii; copy the kernel's radii into the VPLs before "

@@ -40,6 +40,7 @@ KernelEval PointVPLKernel::eval(const Scene& scene, const Receiver& r, const VPL
     }
     case VPLType::Directional: {
       Vec3 w = -vpl.normal();  // toward the environment
+      if (scene.enclosure().blocks(si.p, w)) return out;  // the scene's closed box stops it
       Vec3 wi_x = si.to_local(w);
       RGB fx = bsdf_x.f(r.ctx, r.wo, wi_x);
       if (fx.is_black()) return out;
@@ -51,6 +52,7 @@ KernelEval PointVPLKernel::eval(const Scene& scene, const Receiver& r, const VPL
       // Delta lights: exact, and deterministic (sample_li ignores u for them).
       LightSampleLi s = scene.lights[vpl.index()]->sample_li(si.p, Vec2(0.5f, 0.5f));
       if (!s.valid()) return out;
+      if (std::isinf(s.dist) && scene.enclosure().blocks(si.p, s.wi)) return out;
       Vec3 wi_x = si.to_local(s.wi);
       RGB fx = bsdf_x.f(r.ctx, r.wo, wi_x);
       if (fx.is_black()) return out;
@@ -108,6 +110,7 @@ KernelEval PointVPLKernel::eval_index(const Scene& scene, const Receiver& r, con
     Vec3 w = -c.n;
     float cos_x = dot(r.si.shading.n, w);
     if (cos_x * r.wo.z <= 0.f || r.f_lambert.is_black()) return out;
+    if (scene.enclosure().blocks(r.si.p, w)) return out;
     out.unbounded = out.value = r.f_lambert * c.flux_f * std::abs(cos_x);
     out.shadow = Ray{dot(w, r.si.ng) > 0.f ? r.origin_front : r.origin_back, w, 0.f, kInfinity};
     return finish(out);
@@ -141,6 +144,7 @@ size_t PointVPLKernel::eval_batch(const Scene& scene, const Receiver& r, const V
   if (r.f_lambert.is_black()) return 0;
   const Vec3 x = r.si.p, nx = r.si.shading.n, ng = r.si.ng;
   const float wo_side = r.wo.z;
+  const SceneEnclosure& enclosure = scene.enclosure();
   for (size_t j = begin; j < end; ++j) {
     const Prepared& c = prepared_[j];
     if (c.fast) {
@@ -162,7 +166,7 @@ size_t PointVPLKernel::eval_batch(const Scene& scene, const Receiver& r, const V
     } else if (c.directional) {
       Vec3 w = -c.n;
       float cos_x = dot(nx, w);
-      if (cos_x * wo_side <= 0.f) continue;
+      if (cos_x * wo_side <= 0.f || enclosure.blocks(x, w)) continue;
       values[m] = r.f_lambert * c.flux_f * std::abs(cos_x);
       unbounded[m] = values[m].luminance();
       rays[m].set(Ray{dot(w, ng) > 0.f ? r.origin_front : r.origin_back, w, 0.f, kInfinity});

@@ -1,0 +1,251 @@
+// SceneEnclosure (scene/enclosure.h): which bounding-box faces geometry closes, and that every
+// direction it calls blocked is blocked for real (shadow rays), on a synthetic box and on the
+// Sponza atrium; instant radiosity with the culling still matches the path tracer.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/rng.h"
+#include "integrators/instant_radiosity.h"
+#include "integrators/path_tracer.h"
+#include "io/loaders.h"
+#include "core/sampling.h"
+#include "render/render_loop.h"
+#include "scene/bsdfs.h"
+#include "scene/lights.h"
+#include "lightcuts_test_util.h"
+
+using namespace ml;
+
+namespace {
+
+// Face f of the unit cube (f = 2 axis + side) as an n x n grid of quads, wound outward.
+void add_face(TriangleMesh& m, int f, int n) {
+  const int a = f / 2, u = (a + 1) % 3, v = (a + 2) % 3;
+  const bool high = f % 2;
+  const uint32_t base = uint32_t(m.positions.size());
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      Vec3 p;
+      p[a] = high ? 1.f : 0.f;
+      p[u] = float(i) / float(n);
+      p[v] = float(j) / float(n);
+      m.positions.push_back(p);
+    }
+  auto id = [&](int i, int j) { return base + uint32_t(j * (n + 1) + i); };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      // (u, v, a) is right-handed: counter-clockwise in (u, v) faces +a.
+      uint32_t q[4] = {id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)};
+      if (high) m.indices.insert(m.indices.end(), {q[0], q[1], q[2], q[0], q[2], q[3]});
+      else m.indices.insert(m.indices.end(), {q[0], q[2], q[1], q[0], q[3], q[2]});
+    }
+}
+
+TriangleMesh cube(int n, int skip_face = -1) {
+  TriangleMesh m;
+  m.name = "cube";
+  m.bsdf = 0;
+  for (int f = 0; f < 6; ++f)
+    if (f != skip_face) add_face(m, f, n);
+  return m;
+}
+
+AABB unit_box() {
+  AABB b;
+  b.expand(Vec3(0.f));
+  b.expand(Vec3(1.f));
+  return b;
+}
+
+constexpr float kTol = 1e-5f;
+
+}  // namespace
+
+TEST(Enclosure, TiledFacesAreClosedAndHolesTJunctionsOrOverlapsOpenThem) {
+  const AABB box = unit_box();
+  {
+    std::vector<TriangleMesh> ms = {cube(2)};
+    for (int f = 0; f < 6; ++f) EXPECT_TRUE(face_is_tiled(ms, box, f, kTol)) << "face " << f;
+    EXPECT_EQ(SceneEnclosure::find(ms, box).to_string(), "-x +x -y +y -z +z");
+  }
+  {  // A hole: one triangle of the top (+y, face 3) missing.
+    TriangleMesh m = cube(3);
+    std::vector<uint32_t> idx;
+    bool dropped = false;
+    for (size_t t = 0; t < m.triangle_count(); ++t) {
+      bool top = true;
+      for (int k = 0; k < 3; ++k) top = top && m.positions[m.indices[3 * t + size_t(k)]].y == 1.f;
+      const Vec3 c = (m.positions[m.indices[3 * t]] + m.positions[m.indices[3 * t + 1]] + m.positions[m.indices[3 * t + 2]]) / 3.f;
+      if (top && !dropped && std::abs(c.x - 0.5f) < 0.2f && std::abs(c.z - 0.5f) < 0.2f) {
+        dropped = true;
+        continue;
+      }
+      idx.insert(idx.end(), m.indices.begin() + long(3 * t), m.indices.begin() + long(3 * t + 3));
+    }
+    ASSERT_TRUE(dropped);
+    m.indices = idx;
+    std::vector<TriangleMesh> ms = {m};
+    EXPECT_FALSE(face_is_tiled(ms, box, 3, kTol));
+    EXPECT_EQ(SceneEnclosure::find(ms, box).to_string(), "-x +x -y -z +z");
+  }
+  {  // An overlap: one triangle twice.
+    TriangleMesh m = cube(2);
+    m.indices.insert(m.indices.end(), m.indices.begin(), m.indices.begin() + 3);
+    std::vector<TriangleMesh> ms = {m};
+    EXPECT_FALSE(face_is_tiled(ms, box, 0, kTol));  // the first triangles are face -x
+    EXPECT_TRUE(face_is_tiled(ms, box, 1, kTol));
+  }
+  {  // A T-junction on the bottom (face 2, u = z, v = x): one tall quad beside two small ones.
+    TriangleMesh m = cube(2, 2);
+    const uint32_t b = uint32_t(m.positions.size());
+    auto P = [](float z, float x) { return Vec3(x, 0.f, z); };
+    m.positions.insert(m.positions.end(), {P(0, 0), P(0.5f, 0), P(0.5f, 1), P(0, 1), P(1, 0), P(1, 0.5f),
+                                           P(0.5f, 0.5f), P(1, 1)});
+    // Left half [0, 0.5] x [0, 1] as one quad; right half as two, with (0.5, 0.5) on the left quad's edge.
+    m.indices.insert(m.indices.end(), {b + 0, b + 2, b + 1, b + 0, b + 3, b + 2,              // left
+                                       b + 1, b + 5, b + 4, b + 1, b + 6, b + 5,              // right, bottom
+                                       b + 6, b + 7, b + 5, b + 6, b + 2, b + 7});            // right, top
+    std::vector<TriangleMesh> ms = {m};
+    EXPECT_FALSE(face_is_tiled(ms, box, 2, kTol));
+    EXPECT_TRUE(face_is_tiled(ms, box, 3, kTol));
+  }
+  {  // A vertex off the plane by a few ulps stays on it; by 1e-3 it does not.
+    for (float off : {4e-7f, 1e-3f}) {
+      TriangleMesh m = cube(2);
+      for (Vec3& p : m.positions)
+        if (p.y == 0.f && p.x == 0.5f && p.z == 0.5f) p.y = off;
+      std::vector<TriangleMesh> ms = {m};
+      EXPECT_EQ(face_is_tiled(ms, box, 2, kTol), off < kTol) << off;
+    }
+  }
+}
+
+TEST(Enclosure, BlocksOnlyWhatLeavesThroughClosedFaces) {
+  const std::vector<TriangleMesh> ms = {cube(2, 3)};  // open at the top (+y)
+  const SceneEnclosure e = SceneEnclosure::find(ms, unit_box());
+  ASSERT_EQ(e.to_string(), "-x +x -y -z +z");
+  const Vec3 c(0.5f, 0.5f, 0.5f);
+  EXPECT_TRUE(e.blocks(c, Vec3(0, -1, 0)));
+  EXPECT_TRUE(e.blocks(c, Vec3(1, 0, 0)));  // horizontal: the side wall
+  EXPECT_FALSE(e.blocks(c, Vec3(0, 1, 0)));
+  // Slightly up from near the floor: it meets the +x wall at y = 0.15, far below the opening.
+  EXPECT_TRUE(e.blocks(Vec3(0.5f, 0.1f, 0.5f), normalize(Vec3(1, 0.1f, 0))));
+  // Steeply up from near the top: out through the opening.
+  EXPECT_FALSE(e.blocks(Vec3(0.5f, 0.9f, 0.5f), normalize(Vec3(1, 1, 0))));
+  // A box of directions spanning the horizon: the upper ones reach the opening.
+  EXPECT_FALSE(e.blocks(c, Vec3(0.5f, -0.5f, -0.1f), Vec3(0.7f, 0.6f, 0.1f)));
+  // A box of directions holding the origin is every direction.
+  EXPECT_FALSE(e.blocks(c, Vec3(-0.1f, -1, -0.1f), Vec3(0.1f, 0.1f, 0.1f)));
+  // On the floor itself (nearer than the margin) the floor gives no guarantee.
+  EXPECT_FALSE(e.blocks(Vec3(0.5f, 0.f, 0.5f), Vec3(0, -1, 0)));
+  // Outside the box: no claim.
+  EXPECT_FALSE(e.blocks(Vec3(0.5f, 1.5f, 0.5f), Vec3(0, -1, 0)));
+  // A box of receivers (multidimensional Lightcuts' gather clusters).
+  EXPECT_TRUE(e.blocks(Vec3(0.2f, 0.2f, 0.2f), Vec3(0.8f, 0.8f, 0.8f), Vec3(-0.3f, -1, -0.3f), Vec3(0.3f, -0.5f, 0.3f)));
+  EXPECT_FALSE(e.blocks(Vec3(0.2f, 0.2f, 0.2f), Vec3(0.8f, 0.8f, 0.8f), Vec3(0.9f, 0.3f, -0.1f), Vec3(1, 0.5f, 0.1f)));
+  // With no closed face nothing is blocked.
+  EXPECT_FALSE(SceneEnclosure().blocks(c, Vec3(0, -1, 0)));
+}
+
+namespace {
+
+// For random receivers and random boxes of directions: every direction of a box that
+// blocks() calls blocked is occluded by the scene (a shadow ray from the receiver's offset
+// origin). Returns how many boxes were called blocked.
+int check_blocked_against_rays(const Scene& s, const std::vector<Receiver>& rs, int boxes_per_receiver) {
+  int blocked = 0, checked_rays = 0;
+  PCG32 rng(7, 3);
+  for (size_t i = 0; i < rs.size(); ++i) {
+    const Receiver& r = rs[i];
+    for (int k = 0; k < boxes_per_receiver; ++k) {
+      const Vec3 d = square_to_uniform_sphere(Vec2(rng.next_float(), rng.next_float()));
+      const float h = 0.3f * rng.next_float() * rng.next_float();
+      const Vec3 lo = d - Vec3(h), hi = d + Vec3(h);
+      if (!s.enclosure().blocks(r.si.p, lo, hi)) continue;
+      ++blocked;
+      for (int m = 0; m < 16; ++m) {
+        Vec3 w(lo.x + (hi.x - lo.x) * rng.next_float(), lo.y + (hi.y - lo.y) * rng.next_float(),
+               lo.z + (hi.z - lo.z) * rng.next_float());
+        if (m < 8) w = Vec3(m & 1 ? hi.x : lo.x, m & 2 ? hi.y : lo.y, m & 4 ? hi.z : lo.z);  // the corners
+        if (!(length(w) > 0.f)) continue;
+        w = normalize(w);
+        const Vec3 o = dot(w, r.si.ng) > 0.f ? r.origin_front : r.origin_back;
+        ++checked_rays;
+        EXPECT_TRUE(s.occluded(Ray{o, w, 0.f, kInfinity}))
+            << "receiver " << i << " at " << r.si.p.x << " " << r.si.p.y << " " << r.si.p.z << ", direction "
+            << w.x << " " << w.y << " " << w.z;
+      }
+    }
+  }
+  EXPECT_GT(checked_rays, 0);
+  return blocked;
+}
+
+Scene open_top_box() {
+  Scene s;
+  s.source = "open-top box";
+  s.bsdfs.push_back(make_twosided(make_diffuse(constant_texture(RGB(0.6f, 0.5f, 0.4f)))));
+  s.meshes.push_back(cube(2, 3));
+  // A block standing on the floor (no bottom face: it would overlap the floor's tiles), so
+  // that some receivers face the walls.
+  TriangleMesh b = cube(1, 2);
+  for (Vec3& p : b.positions) p = Vec3(0.3f + 0.3f * p.x, 0.4f * p.y, 0.35f + 0.3f * p.z);
+  s.meshes.push_back(b);
+  s.lights.push_back(make_constant_light(RGB(1.f, 0.9f, 0.8f)));
+  s.film.width = s.film.height = 12;
+  // Looking down into the box from above its opening.
+  s.camera.world_from_camera = Transform::lookat(Vec3(0.5f, 1.9f, 1.25f), Vec3(0.5f, 0.3f, 0.45f), Vec3(0, 1, 0));
+  s.camera.fov_deg = 45;
+  s.build();
+  return s;
+}
+
+}  // namespace
+
+TEST(Enclosure, EveryBlockedDirectionIsOccludedInABoxAndInSponza) {
+  {
+    const Scene s = open_top_box();
+    ASSERT_EQ(s.enclosure().to_string(), "-x +x -y -z +z");
+    const std::vector<Receiver> rs = lightcuts_test::camera_receivers(s);
+    ASSERT_GT(rs.size(), 100u);
+    const int blocked = check_blocked_against_rays(s, rs, 200);
+    EXPECT_GT(blocked, 2000) << "too few blocked boxes for the test to mean anything";
+  }
+  {
+    Scene s = load_scene(std::string(MANYLIGHT_SHARED_DIR) + "/scenes/sponza-dabrovic/scene.xml");
+    s.film.width = 32;
+    s.film.height = 18;
+    s.build();
+    ASSERT_EQ(s.enclosure().to_string(), "-x +x -y -z +z");
+    const std::vector<Receiver> rs = lightcuts_test::camera_receivers(s);
+    ASSERT_GT(rs.size(), 500u);
+    const int blocked = check_blocked_against_rays(s, rs, 40);
+    EXPECT_GT(blocked, 5000);
+  }
+}
+
+// The culled directions carry nothing: instant radiosity (which skips their shadow rays) still
+// agrees with the path tracer (which traces them) in a box lit only through its opening.
+TEST(Enclosure, InstantRadiosityWithTheCullingMatchesThePathTracer) {
+  const Scene s = open_top_box();
+  ASSERT_EQ(s.enclosure().to_string(), "-x +x -y -z +z");
+  auto mean_of = [&](Integrator& integ, int spp) {
+    RenderOptions opt;
+    opt.spp = integ.total_spp(spp, true);
+    opt.seed = 5;
+    RenderStats st;
+    return render_scene(s, integ, opt, st).image.mean();
+  };
+  ParamSet pp;
+  PathTracer pt(pp);
+  const RGB ref = mean_of(pt, 1024);
+  ParamSet p;
+  p.set("vpls", "400", "test");
+  p.set("passes", "64", "test");
+  p.set("direct", "vpl", "test");
+  p.set("clamping", "0", "test");
+  InstantRadiosity ir(p);
+  const RGB got = mean_of(ir, 1);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[c], ref[c], 0.03f * ref[c]) << "channel " << c;
+}
