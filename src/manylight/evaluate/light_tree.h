@@ -129,6 +129,12 @@ class LightTree {
   // One past the last node of i's subtree: the subtree is the index range [i, subtree_end(i)).
   uint32_t subtree_end(uint32_t i) const { return nodes_[i].end; }
   uint32_t left(uint32_t i) const { return nodes_[i].leaf ? kNone : i + 1; }
+  // Starts loading node i (and its mirror cone): cuts refine in no useful memory order, so
+  // they issue a node pair's misses together.
+  void prefetch(uint32_t i) const {
+    __builtin_prefetch(&nodes_[i]);
+    if (i < mirror_.size()) __builtin_prefetch(&mirror_[i]);
+  }
   uint32_t right(uint32_t i) const { return nodes_[i].right; }
   // VPL index of the representative (for a leaf: its one light).
   uint32_t rep(uint32_t i) const { return nodes_[i].rep; }

@@ -157,8 +157,15 @@ RGB LightcutsEvaluator::shade_cut(const Scene& scene, const Receiver& r, const V
     const float scale = w_rep > 0.f ? tree_.weight(e.node) / w_rep : 0.f;
     add(e.estimate, e.rep_value.luminance() * scale, e.rep_unbounded * scale, -1.0);
     --cut;
-    visit(tree_.left(e.node), &e);
-    visit(tree_.right(e.node), &e);
+    // The two children and their representatives' kernel data are cache misses at 10^6
+    // lights: issue each pair of loads together instead of one after another.
+    const uint32_t l = tree_.left(e.node), rt = tree_.right(e.node);
+    tree_.prefetch(l);
+    tree_.prefetch(rt);
+    kernel.prefetch(vpls, tree_.rep(l));
+    kernel.prefetch(vpls, tree_.rep(rt));
+    visit(l, &e);
+    visit(rt, &e);
   }
 
   // The running sum subtracts refined estimates: clear the rounding left where they cancel.

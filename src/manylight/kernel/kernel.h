@@ -29,6 +29,9 @@ class VPLKernel {
   virtual KernelEval eval_index(const Scene& scene, const Receiver& r, const VPLSet& vpls, size_t j) const {
     return eval(scene, r, vpls.vpls[j]);
   }
+  // A hint that eval_index(.., j) follows soon: start loading what it reads (Lightcuts issues
+  // the loads of a refined node's two representatives together, so their cache misses overlap).
+  virtual void prefetch(const VPLSet& vpls, size_t j) const { __builtin_prefetch(&vpls.vpls[j]); }
   // Entries [begin, end) of the prepared set in one call (no virtual call per VPL): each
   // non-zero entry k gets its shadow ray rays[k], bounded value values[k] and unbounded
   // luminance unbounded[k]; returns how many. The default loops over eval_index().
