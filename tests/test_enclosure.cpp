@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 
 #include "core/rng.h"
 #include "integrators/instant_radiosity.h"
@@ -225,27 +226,61 @@ TEST(Enclosure, EveryBlockedDirectionIsOccludedInABoxAndInSponza) {
   }
 }
 
-// The culled directions carry nothing: instant radiosity (which skips their shadow rays) still
-// agrees with the path tracer (which traces them) in a box lit only through its opening.
-TEST(Enclosure, InstantRadiosityWithTheCullingMatchesThePathTracer) {
-  const Scene s = open_top_box();
-  ASSERT_EQ(s.enclosure().to_string(), "-x +x -y -z +z");
-  auto mean_of = [&](Integrator& integ, int spp) {
-    RenderOptions opt;
-    opt.spp = integ.total_spp(spp, true);
-    opt.seed = 5;
-    RenderStats st;
-    return render_scene(s, integ, opt, st).image.mean();
-  };
+namespace {
+
+Image render_with(const Scene& s, Integrator& integ, int spp, uint64_t seed, RenderStats& st) {
+  RenderOptions opt;
+  opt.spp = integ.total_spp(spp, true);
+  opt.seed = seed;
+  return render_scene(s, integ, opt, st).image;
+}
+
+// The same geometry with every face left open: one triangle of the floor twice (an overlap)
+// and the side walls' first triangles twice. Occlusion is unchanged; the culling is off.
+Scene open_top_box_without_enclosure() {
+  Scene s = open_top_box();
+  TriangleMesh& m = s.meshes[0];
+  const size_t per_face = m.indices.size() / 5;
+  for (size_t f = 0; f < 5; ++f)
+    m.indices.insert(m.indices.end(), m.indices.begin() + long(f * per_face), m.indices.begin() + long(f * per_face + 3));
+  s.build();
+  return s;
+}
+
+}  // namespace
+
+// The culled directions carry nothing. With the same seed, the path tracer and instant
+// radiosity (which skip those shadow rays) give the very same image as on the same geometry
+// without the culling, with fewer shadow rays; and instant radiosity agrees with the path
+// tracer.
+TEST(Enclosure, CullingChangesNoImageAndSavesShadowRays) {
+  const Scene with = open_top_box(), without = open_top_box_without_enclosure();
+  ASSERT_EQ(with.enclosure().to_string(), "-x +x -y -z +z");
+  ASSERT_EQ(without.enclosure().to_string(), "none");
   ParamSet pp;
   PathTracer pt(pp);
-  const RGB ref = mean_of(pt, 1024);
   ParamSet p;
   p.set("vpls", "400", "test");
   p.set("passes", "64", "test");
   p.set("direct", "vpl", "test");
   p.set("clamping", "0", "test");
   InstantRadiosity ir(p);
-  const RGB got = mean_of(ir, 1);
-  for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[c], ref[c], 0.03f * ref[c]) << "channel " << c;
+  struct Case {
+    Integrator* integ;
+    int spp;
+    const char* name;
+  };
+  RGB means[2];
+  for (const Case& c : {Case{&pt, 256, "path"}, Case{&ir, 1, "ir"}}) {
+    RenderStats a, b;
+    const Image ia = render_with(with, *c.integ, c.spp, 5, a), ib = render_with(without, *c.integ, c.spp, 5, b);
+    ASSERT_EQ(ia.pixels.size(), ib.pixels.size());
+    size_t differ = 0;
+    for (size_t i = 0; i < ia.pixels.size(); ++i)
+      differ += std::memcmp(&ia.pixels[i], &ib.pixels[i], sizeof(RGB)) != 0;
+    EXPECT_EQ(differ, 0u) << c.name;
+    EXPECT_LT(a.shadow_rays.load(), b.shadow_rays.load() * 9 / 10) << c.name << ": the culling saved too few rays";
+    means[c.integ == &pt ? 0 : 1] = ia.mean();
+  }
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(means[1][c], means[0][c], 0.03f * means[0][c]) << "channel " << c;
 }

@@ -14,6 +14,8 @@ RGB sample_light_mis(const Scene& scene, const SurfaceInteraction& si, const Vec
   if (light < 0 || !(pmf > 0.f)) return RGB(0.f);
   LightSampleLi s = scene.lights[size_t(light)]->sample_li(si.p, u);
   if (!s.valid()) return RGB(0.f);
+  // Light from infinity that the scene's closed box stops (enclosure.h): zero, no ray needed.
+  if (std::isinf(s.dist) && scene.enclosure().blocks(si.p, s.wi)) return RGB(0.f);
   Vec3 wi = si.to_local(s.wi);
   const BSDF& bsdf = *si.bsdf;
   RGB f = bsdf.f(ctx, wo, wi);
