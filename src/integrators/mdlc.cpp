@@ -32,6 +32,10 @@ MDLCOptions mdlc_options(const ParamSet& p) {
   MDLCOptions o;
   o.threshold = p.get_float("threshold", o.threshold);
   o.max_cut = p.get_int("max_cut", o.max_cut);
+  if (p.has("max_cut") && o.max_cut < 1)
+    fail("{}: parameter 'max_cut' = {} must be at least 1 (node pairs per pixel; the default is {} per receiver "
+         "sample)",
+         p.origin("max_cut"), o.max_cut, MDLCOptions::kPairsPerSample);
   return o;
 }
 

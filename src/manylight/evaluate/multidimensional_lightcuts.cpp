@@ -182,7 +182,9 @@ MultidimensionalLightcuts::MultidimensionalLightcuts(const MDLCOptions& opt) : o
   if (!(opt_.threshold >= 0.f && opt_.threshold < 1.f))
     fail("mdlc: parameter 'threshold' = {} must be in [0, 1) (a fraction of the pixel's total, e.g. 0.02)",
          opt_.threshold);
-  if (opt_.max_cut < 1) fail("mdlc: parameter 'max_cut' = {} must be at least 1", opt_.max_cut);
+  if (opt_.max_cut < 0)
+    fail("mdlc: parameter 'max_cut' = {} must be at least 1 (or 0: {} per receiver sample)", opt_.max_cut,
+         MDLCOptions::kPairsPerSample);
 }
 
 void MultidimensionalLightcuts::prepare(const Scene& scene, const VPLSet& vpls) {
@@ -190,7 +192,9 @@ void MultidimensionalLightcuts::prepare(const Scene& scene, const VPLSet& vpls) 
 }
 
 std::string MultidimensionalLightcuts::to_string() const {
-  return fmt::format("multidimensional lightcuts (threshold {}, max_cut {}; {})", opt_.threshold, opt_.max_cut,
+  const std::string cap = opt_.max_cut > 0 ? std::to_string(opt_.max_cut)
+                                           : fmt::format("{} per receiver sample", MDLCOptions::kPairsPerSample);
+  return fmt::format("multidimensional lightcuts (threshold {}, max_cut {}; {})", opt_.threshold, cap,
                      tree_.stats().to_string());
 }
 
@@ -262,7 +266,9 @@ RGB MultidimensionalLightcuts::shade_pixel(const Scene& scene, const std::vector
   for (int k = 0; k < kLightTreeKinds; ++k)
     if (uint32_t root = tree_.root(LightTreeKind(k)); root != LightTree::kNone) visit(0, root, nullptr);
   const double threshold = double(opt_.threshold);
-  while (!heap.empty() && pairs < uint64_t(opt_.max_cut)) {
+  const uint64_t max_pairs =
+      opt_.max_cut > 0 ? uint64_t(opt_.max_cut) : uint64_t(MDLCOptions::kPairsPerSample) * samples.size();
+  while (!heap.empty() && pairs < max_pairs) {
     const double total = 0.212671 * sum[0] + 0.715160 * sum[1] + 0.072169 * sum[2];
     if (double(heap.front().bound) <= threshold * total) break;
     std::pop_heap(heap.begin(), heap.end());

@@ -31,7 +31,10 @@
 // pairs with bound 0 are culled. With threshold -> 0 and max_cut >= receivers x lights the
 // result equals per-sample brute force (Eq. 8) averaged over the pixel's samples.
 //
-// Parameters: threshold (0.02), max_cut (2000), seed (0).
+// Parameters: threshold (0.02), max_cut (0: kPairsPerSample = 1000 pairs per receiver sample of
+// the pixel, Lightcuts' per-receiver cap, so that MDLC never has a smaller budget than spp
+// separate lightcuts; a fixed 2000 for 8 samples left the Modern Hall's glossy pixels at the
+// cap, relMSE 0.106 against brute force instead of 7.7e-3), seed (0).
 #pragma once
 #include <string>
 #include <vector>
@@ -49,8 +52,9 @@ struct GatherSample {
 };
 
 struct MDLCOptions {
+  static constexpr int kPairsPerSample = 1000;
   float threshold = 0.02f;
-  int max_cut = 2000;
+  int max_cut = 0;  // 0: kPairsPerSample times the pixel's receiver samples
   uint64_t seed = 0;
 };
 
@@ -63,7 +67,7 @@ struct MDLCCounts {
 
 class MultidimensionalLightcuts {
  public:
-  // Throws ml::Error for a threshold outside [0, 1) or max_cut < 1.
+  // Throws ml::Error for a threshold outside [0, 1) or max_cut < 0.
   explicit MultidimensionalLightcuts(const MDLCOptions& opt);
   // Builds the light tree over a VPL set (once per set, before shade_pixel).
   void prepare(const Scene& scene, const VPLSet& vpls);
