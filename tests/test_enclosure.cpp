@@ -11,6 +11,9 @@
 #include "integrators/path_tracer.h"
 #include "io/loaders.h"
 #include "core/sampling.h"
+#include "manylight/evaluate/lightcut_bounds.h"
+#include "manylight/evaluate/lightcuts.h"
+#include "manylight/kernel/point_vpl.h"
 #include "render/render_loop.h"
 #include "scene/bsdfs.h"
 #include "scene/lights.h"
@@ -110,6 +113,42 @@ TEST(Enclosure, TiledFacesAreClosedAndHolesTJunctionsOrOverlapsOpenThem) {
     std::vector<TriangleMesh> ms = {m};
     EXPECT_FALSE(face_is_tiled(ms, box, 2, kTol));
     EXPECT_TRUE(face_is_tiled(ms, box, 3, kTol));
+  }
+  {  // Mixed orientation: one triangle of the bottom face wound the other way.
+    TriangleMesh m = cube(2);
+    for (size_t t = 0; t < m.triangle_count(); ++t) {
+      const Vec3 &p0 = m.positions[m.indices[3 * t]], &p1 = m.positions[m.indices[3 * t + 1]],
+                 &p2 = m.positions[m.indices[3 * t + 2]];
+      if (p0.y == 0.f && p1.y == 0.f && p2.y == 0.f) {
+        std::swap(m.indices[3 * t + 1], m.indices[3 * t + 2]);
+        break;
+      }
+    }
+    std::vector<TriangleMesh> ms = {m};
+    EXPECT_FALSE(face_is_tiled(ms, box, 2, kTol));
+  }
+  {  // Partial cover, and a strip left open along a side: the bottom tiled only up to x = 0.5,
+     // then up to x = 0.999 (a 1e-3 gap, beyond the tolerance).
+    for (float reach : {0.5f, 0.999f}) {
+      TriangleMesh m = cube(2, 2);
+      const uint32_t b = uint32_t(m.positions.size());
+      m.positions.insert(m.positions.end(), {Vec3(0, 0, 0), Vec3(reach, 0, 0), Vec3(reach, 0, 1), Vec3(0, 0, 1)});
+      m.indices.insert(m.indices.end(), {b, b + 1, b + 2, b, b + 2, b + 3});  // faces -y
+      std::vector<TriangleMesh> ms = {m};
+      EXPECT_FALSE(face_is_tiled(ms, box, 2, kTol)) << reach;
+    }
+  }
+  {  // The scene's own tolerance is a few ulps of the coordinates: far from the origin, a
+     // 100-unit box whose +x wall stops 9 cm above the floor leaves that face open.
+    TriangleMesh m = cube(1);
+    for (Vec3& p : m.positions) {
+      if (p.x == 1.f && p.y == 0.f) p.y = 0.0009f;
+      p = Vec3(10000.f + 100.f * p.x, 100.f * p.y, 100.f * p.z);
+    }
+    std::vector<TriangleMesh> ms = {m};
+    const SceneEnclosure e = SceneEnclosure::find(ms, m.bounds());
+    EXPECT_FALSE(e.closed(1)) << e.to_string();
+    EXPECT_FALSE(e.blocks(Vec3(10050.f, 20.f, 50.f), normalize(Vec3(50.f, -19.955f, 0.f))));
   }
   {  // A vertex off the plane by a few ulps stays on it; by 1e-3 it does not.
     for (float off : {4e-7f, 1e-3f}) {
@@ -283,4 +322,68 @@ TEST(Enclosure, CullingChangesNoImageAndSavesShadowRays) {
     means[c.integ == &pt ? 0 : 1] = ia.mean();
   }
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(means[1][c], means[0][c], 0.03f * means[0][c]) << "channel " << c;
+}
+
+// Boxes of receivers (multidimensional Lightcuts' gather clusters): whenever blocks() claims a
+// box of points against a box of directions, rays from points all over the receiver box in
+// directions all over the direction box are occluded.
+TEST(Enclosure, BlockedBoxesOfReceiversAreOccluded) {
+  const Scene s = open_top_box();
+  PCG32 rng(11, 2);
+  int claimed = 0;
+  for (int k = 0; k < 4000; ++k) {
+    Vec3 c(rng.next_float(), rng.next_float(), rng.next_float()), e(0.2f * rng.next_float(), 0.2f * rng.next_float(),
+                                                                     0.2f * rng.next_float());
+    const Vec3 x_lo = vmax(c - e, Vec3(0.01f)), x_hi = vmin(c + e, Vec3(0.99f));
+    const Vec3 d = square_to_uniform_sphere(Vec2(rng.next_float(), rng.next_float()));
+    const float h = 0.3f * rng.next_float();
+    const Vec3 d_lo = d - Vec3(h), d_hi = d + Vec3(h);
+    if (!s.enclosure().blocks(x_lo, x_hi, d_lo, d_hi)) continue;
+    ++claimed;
+    for (int m = 0; m < 8; ++m) {
+      const Vec3 x(x_lo.x + (x_hi.x - x_lo.x) * (m & 1 ? 1.f : rng.next_float()),
+                   x_lo.y + (x_hi.y - x_lo.y) * (m & 2 ? 1.f : rng.next_float()),
+                   x_lo.z + (x_hi.z - x_lo.z) * (m & 4 ? 0.f : rng.next_float()));
+      Vec3 w(d_lo.x + (d_hi.x - d_lo.x) * rng.next_float(), d_lo.y + (d_hi.y - d_lo.y) * rng.next_float(),
+             d_lo.z + (d_hi.z - d_lo.z) * rng.next_float());
+      if (m < 4) w = Vec3(m & 1 ? d_hi.x : d_lo.x, m & 2 ? d_lo.y : d_hi.y, m & 1 ? d_lo.z : d_hi.z);
+      if (!(length(w) > 0.f)) continue;
+      // Points inside the box's open volume; the block stands in it, so skip points inside the block.
+      if (x.x > 0.3f && x.x < 0.6f && x.y < 0.4f && x.z > 0.35f && x.z < 0.65f) continue;
+      EXPECT_TRUE(s.occluded(Ray{x, normalize(w), 0.f, kInfinity}))
+          << "box " << k << " point " << x.x << " " << x.y << " " << x.z;
+    }
+  }
+  EXPECT_GT(claimed, 300);
+}
+
+// At the call site: a directional light-tree node that Lightcuts' bound culls only because of
+// the enclosure holds no light whose shadow ray from the receiver escapes.
+TEST(Enclosure, LightcutsCullsOnlyDirectionalClustersWhoseEveryLightIsOccluded) {
+  const Scene s = open_top_box();
+  const VPLSet vpls = lightcuts_test::make_vpls(s, 3000, 4);
+  LightcutsOptions o;
+  LightcutsEvaluator lc(o);
+  lc.prepare(s, vpls);
+  const LightTree& t = lc.tree();
+  ASSERT_NE(t.root(LightTreeKind::Directional), LightTree::kNone);
+  PointVPLKernel kernel(kInfinity, kInfinity);
+  kernel.prepare(s, vpls);
+  int culled = 0;
+  for (const Receiver& r : lightcuts_test::camera_receivers(s)) {
+    const ReceiverBounds with = make_receiver_bounds(s, r, kernel), without = make_receiver_bounds(r, kernel);
+    ASSERT_NE(with.enclosure, nullptr);
+    const uint32_t root = t.root(LightTreeKind::Directional);
+    for (uint32_t i = root; i < t.subtree_end(root); ++i) {
+      if (t.is_leaf(i) || !(cluster_bound(without, t, i) > 0.f) || cluster_bound(with, t, i) > 0.f) continue;
+      ++culled;
+      for (uint32_t j = i; j < t.subtree_end(i); ++j) {
+        if (!t.is_leaf(j)) continue;
+        const Vec3 w = -vpls.vpls[t.rep(j)].normal();  // toward the environment
+        const Vec3 o = dot(w, r.si.ng) > 0.f ? r.origin_front : r.origin_back;
+        EXPECT_TRUE(s.occluded(Ray{o, w, 0.f, kInfinity})) << "node " << i << " light " << t.rep(j);
+      }
+    }
+  }
+  EXPECT_GT(culled, 1000);
 }

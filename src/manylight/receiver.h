@@ -27,6 +27,13 @@ inline void prepare_receiver(Receiver& r) {
   r.origin_back = offset_ray_origin(r.si.p, -r.si.ng);
 }
 
+// f_x(wo, wi) (wi in the local shading frame): for Lambertian receivers the value computed
+// once, which is what the BSDF would return (no texture lookup per light).
+inline RGB receiver_f(const Receiver& r, const Vec3& wi) {
+  if (r.lambertian) return wi.z * r.wo.z > 0.f ? r.f_lambert : RGB(0.f);
+  return r.si.bsdf->f(r.ctx, r.wo, wi);
+}
+
 // A shadow ray from the receiver to `target`, as SurfaceInteraction::spawn_to but with the
 // offsets computed once per receiver.
 inline Ray receiver_shadow_ray(const Receiver& r, const Vec3& target) {

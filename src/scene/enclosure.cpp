@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cstdint>
+#include <limits>
 #include <utility>
 
 namespace ml {
@@ -120,18 +121,19 @@ SceneEnclosure SceneEnclosure::find(const std::vector<TriangleMesh>& meshes, con
     extent = std::max(extent, bounds.hi[k] - bounds.lo[k]);
     magnitude = std::max({magnitude, std::abs(bounds.lo[k]), std::abs(bounds.hi[k])});
   }
-  // Modelled boxes are flat only to a few ulps (Sponza's floor: y = -0.906687 and -0.906688):
-  // vertices within tol of a face count as on it.
-  const float tol = 1e-5f * std::max(extent, magnitude);
-  // Ray origins move off surfaces by ~256 ulps of their coordinates (offset_ray_origin,
-  // ~3e-5 |p|): keep well clear of that, of tol, and of rounding in blocks().
-  e.margin_ = std::max(1e-4f * extent, 1e-3f * magnitude);
-  for (int f = 0; f < 6; ++f) e.closed_[size_t(f)] = face_is_tiled(meshes, bounds, f, tol);
+  // Modelled boxes are flat only to a few ulps (Sponza's floor: y = -0.906687 and -0.906688,
+  // one ulp apart): vertices within 16 ulps of the coordinates' magnitude count as on a face.
+  // Any more would let real slits through (a 100-unit box at x = 10^4 with tol = 1e-5 of the
+  // magnitude closed a face over a 9 cm gap).
+  const float tol = 16.f * std::numeric_limits<float>::epsilon() * magnitude;
+  // Ray origins move off surfaces by ~256 ulps of their coordinates, or 2^-16 near zero
+  // (offset_ray_origin): keep well clear of that, of tol, and of rounding in blocks().
+  e.margin_ = std::max({1e-4f * extent, 1e-3f * magnitude, 0x1p-14f});
+  for (int f = 0; f < 6; ++f) {
+    e.closed_[size_t(f)] = face_is_tiled(meshes, bounds, f, tol);
+    e.any_closed_ = e.any_closed_ || e.closed_[size_t(f)];
+  }
   return e;
-}
-
-bool SceneEnclosure::any_closed() const {
-  return std::any_of(closed_.begin(), closed_.end(), [](bool c) { return c; });
 }
 
 bool SceneEnclosure::blocks(const Vec3& x_lo, const Vec3& x_hi, const Vec3& d_lo, const Vec3& d_hi) const {
@@ -147,10 +149,14 @@ bool SceneEnclosure::blocks(const Vec3& x_lo, const Vec3& x_hi, const Vec3& d_lo
     const float h_min = high ? box_.hi[a] - x_hi[a] : x_lo[a] - box_.lo[a];
     const float h_max = high ? box_.hi[a] - x_lo[a] : x_hi[a] - box_.lo[a];
     const float o_lo = high ? d_lo[a] : -d_hi[a], o_hi = high ? d_hi[a] : -d_lo[a];
-    if (!(o_hi > 0.f)) continue;                         // no direction heads out through f
-    if (closed_[size_t(f)] && h_min > margin_) continue;  // they all hit its tiles
-    // An open face (or one too close to be sure of): do the rays reach its plane inside the
-    // face? A ray of direction d from x meets it at x_b + h d_b / o, o the outward component.
+    if (o_hi < 0.f) continue;  // every direction moves away from f
+    // On or near f (a receiver on it may have its shadow-ray origin offset to the outside)
+    // and not moving strictly away from it: no claim. NaN directions end here too.
+    if (!(h_min > margin_) || !(o_hi >= 0.f)) return false;
+    if (o_hi == 0.f) continue;              // parallel to f, away from it: never reaches it
+    if (closed_[size_t(f)]) continue;       // they all hit its tiles
+    // An open face: do the rays reach its plane inside the face? A ray of direction d from x
+    // meets it at x_b + h d_b / o, o the outward component.
     const float o0 = std::max(o_lo, 0.f);
     bool reaches = true;
     for (int b : {(a + 1) % 3, (a + 2) % 3}) {

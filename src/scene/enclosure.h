@@ -20,12 +20,13 @@
 // triangles, a T-junction, a hole) leaves the face open, which is conservative: it only
 // forgoes the culling.
 //
-// Tolerance: modelled boxes are flat to a few ulps only, so vertices within tol = 1e-5 of the
-// scene's size of the plane, or of a side, count as on it; receivers nearer a face than a
-// margin of 1e-4 of the size (or 1e-3 of the coordinates' magnitude) treat it as open. What
-// this can get wrong is a ray through a gap narrower than tol along the box's edges, or one
-// hitting exactly a shared edge where the ray-triangle test is not watertight: sets of
-// (near) measure zero, the same scale as the ray-origin offsets every shadow ray uses.
+// Tolerance: modelled boxes are flat to a few ulps only, so vertices within tol = 16 ulps of the
+// coordinates' magnitude of the plane, or of a side, count as on it; from points nearer a face
+// than a margin (1e-4 of the size, 1e-3 of the magnitude, at least 2^-14) no direction that is
+// not moving strictly away from that face is claimed. What this can get wrong is a ray through
+// a gap narrower than tol along the box's edges, or one hitting exactly a shared edge where the
+// ray-triangle test is not watertight: sets of (near) measure zero, below the scale of the
+// ray-origin offsets every shadow ray uses.
 #pragma once
 #include <array>
 #include <string>
@@ -44,7 +45,7 @@ class SceneEnclosure {
 
   // Face f = 2 axis + (0: the low side, 1: the high side).
   bool closed(int face) const { return closed_[size_t(face)]; }
-  bool any_closed() const;
+  bool any_closed() const { return any_closed_; }
   // True when every ray from every point of the box [x_lo, x_hi] (a receiver: x_lo = x_hi)
   // whose direction lies in the cone spanned by the box of directions [d_lo, d_hi] leaves the
   // bounds through closed faces, i.e. is blocked by the scene. Conservative: false whenever
@@ -59,6 +60,7 @@ class SceneEnclosure {
   AABB box_;
   float margin_ = 0;  // points nearer a face than this treat it as open (ray-origin offsets)
   std::array<bool, 6> closed_{};
+  bool any_closed_ = false;
 };
 
 // Whether the triangles of `meshes` lying in the plane of face `face` of `box` (within tol)

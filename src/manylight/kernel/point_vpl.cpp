@@ -7,7 +7,6 @@ namespace ml {
 KernelEval PointVPLKernel::eval(const Scene& scene, const Receiver& r, const VPL& vpl) const {
   KernelEval out;
   const SurfaceInteraction& si = r.si;
-  const BSDF& bsdf_x = *si.bsdf;
   if (vpl.depth > r.max_vpl_depth) return out;
   switch (vpl.type()) {
     case VPLType::Surface:
@@ -18,7 +17,7 @@ KernelEval PointVPLKernel::eval(const Scene& scene, const Receiver& r, const VPL
       float dist = std::sqrt(dist2);
       Vec3 w = d / dist;  // receiver -> VPL
       Vec3 wi_x = si.to_local(w);
-      RGB fx = bsdf_x.f(r.ctx, r.wo, wi_x);
+      RGB fx = receiver_f(r, wi_x);
       if (fx.is_black()) return out;
       Vec3 ny = vpl.normal();
       float cos_y = dot(ny, -w);
@@ -42,7 +41,7 @@ KernelEval PointVPLKernel::eval(const Scene& scene, const Receiver& r, const VPL
       Vec3 w = -vpl.normal();  // toward the environment
       if (scene.enclosure().blocks(si.p, w)) return out;  // the scene's closed box stops it
       Vec3 wi_x = si.to_local(w);
-      RGB fx = bsdf_x.f(r.ctx, r.wo, wi_x);
+      RGB fx = receiver_f(r, wi_x);
       if (fx.is_black()) return out;
       out.unbounded = out.value = fx * vpl.flux * std::abs(wi_x.z);
       out.shadow = si.spawn(w);
@@ -54,7 +53,7 @@ KernelEval PointVPLKernel::eval(const Scene& scene, const Receiver& r, const VPL
       if (!s.valid()) return out;
       if (std::isinf(s.dist) && scene.enclosure().blocks(si.p, s.wi)) return out;
       Vec3 wi_x = si.to_local(s.wi);
-      RGB fx = bsdf_x.f(r.ctx, r.wo, wi_x);
+      RGB fx = receiver_f(r, wi_x);
       if (fx.is_black()) return out;
       out.unbounded = out.value = fx * s.L * (std::abs(wi_x.z) / s.pdf);
       out.shadow = std::isinf(s.dist) ? si.spawn(s.wi) : si.spawn_to(s.p);

@@ -166,7 +166,6 @@ KernelEval VSLKernel::eval_sphere(const Scene& scene, const Receiver& r, const V
   KernelEval out;
   if (vpl.depth > r.max_vpl_depth) return out;
   const SurfaceInteraction& si = r.si;
-  const BSDF& bsdf_x = *si.bsdf;
   Vec3 d = vpl.p - si.p;
   float dist2 = length_squared(d);
   if (!(dist2 > 0.f)) return out;
@@ -214,7 +213,7 @@ KernelEval VSLKernel::eval_sphere(const Scene& scene, const Receiver& r, const V
       continue;
     }
     Vec3 wi_x = si.to_local(w);
-    RGB fx = bsdf_x.f(r.ctx, r.wo, wi_x);
+    RGB fx = receiver_f(r, wi_x);
     if (fx.is_black()) continue;
     Vec3 wo_y = fy_frame.to_local(-w);
     RGB fy = bsdf_y.f(ctx_y, wo_y, inc_local);
