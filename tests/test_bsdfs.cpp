@@ -468,5 +468,51 @@ TEST(BsdfStrings, PrintTypeAndParameters) {
   EXPECT_NE(all[4].second->to_string().find("alpha_v=0.2"), std::string::npos);
 }
 
+// BSDF::with_textures_at: at its uv the copy returns bitwise what the textured BSDF returns
+// (f, pdf, sample), and BSDFs with constant textures return none.
+TEST(BsdfTexturesAt, CopiesAtOneUvMatchTheTexturedBsdfBitwise) {
+  using MT = MicrofacetType;
+  std::vector<RGB> texels;
+  PCG32 trng(3, 1);
+  for (int i = 0; i < 16 * 16; ++i) texels.push_back(RGB(trng.next_float(), trng.next_float(), trng.next_float()));
+  auto bitmap = [&](BitmapTexture::Filter f) {
+    return TextureRef(std::make_shared<BitmapTexture>("test", 16, 16, texels, f, Transform()));
+  };
+  const TextureRef bl = bitmap(BitmapTexture::Filter::Bilinear), nn = bitmap(BitmapTexture::Filter::Nearest);
+  const std::vector<std::pair<std::string, BSDFRef>> textured = {
+      {"phong", make_phong(bl, nn, 30.f)},
+      {"roughconductor", make_rough_conductor(MT::GGX, 0.2f, 0.3f, kGoldEta, kGoldK, bl)},
+      {"plastic", make_plastic(1.5f, 1.f, bl, C(1.f), true)},
+      {"roughplastic", make_rough_plastic(MT::GGX, 0.1f, 1.5f, 1.f, bl, nn, true)},
+      {"principled", make_principled(nn, 0.745f, 0.5f, 0.5f)},
+      {"twosided roughplastic", make_twosided(make_rough_plastic(MT::GGX, 0.1f, 1.5f, 1.f, bl, C(1.f), true))},
+  };
+  PCG32 rng(5, 2);
+  int compared = 0;
+  for (const auto& [name, b] : textured) {
+    for (int k = 0; k < 50; ++k) {
+      const BSDFContext ctx{Vec2(3.f * rng.next_float() - 1.f, 3.f * rng.next_float() - 1.f), TransportMode::Radiance};
+      const BSDFRef at = b->with_textures_at(ctx);
+      ASSERT_NE(at, nullptr) << name;
+      for (int m = 0; m < 40; ++m) {
+        const Vec3 wo = random_dir(rng), wi = random_dir(rng);
+        const RGB fa = b->f(ctx, wo, wi), fb = at->f(ctx, wo, wi);
+        EXPECT_TRUE(fa.r == fb.r && fa.g == fb.g && fa.b == fb.b) << name << " f";
+        EXPECT_EQ(b->pdf(ctx, wo, wi), at->pdf(ctx, wo, wi)) << name;
+        const float u1 = rng.next_float();
+        const Vec2 u2(rng.next_float(), rng.next_float());
+        const BSDFSample sa = b->sample(ctx, wo, u1, u2), sb = at->sample(ctx, wo, u1, u2);
+        EXPECT_TRUE(sa.weight.r == sb.weight.r && sa.weight.g == sb.weight.g && sa.weight.b == sb.weight.b &&
+                    sa.pdf == sb.pdf && sa.wi.x == sb.wi.x && sa.lobe == sb.lobe)
+            << name << " sample";
+        ++compared;
+      }
+    }
+  }
+  EXPECT_EQ(compared, 6 * 50 * 40);
+  for (const auto& [name, b] : reflection_bsdfs())
+    EXPECT_EQ(b->with_textures_at(BSDFContext{}), nullptr) << name << ": constant textures need no copy";
+}
+
 }  // namespace
 }  // namespace ml

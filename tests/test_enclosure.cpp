@@ -387,3 +387,33 @@ TEST(Enclosure, LightcutsCullsOnlyDirectionalClustersWhoseEveryLightIsOccluded) 
   }
   EXPECT_GT(culled, 1000);
 }
+
+// The point-VPL kernel's prepared paths give what eval() gives from the VPL record, on a scene
+// with glossy VPLs (rough-plastic floor, principled box): bitwise for glossy VPLs (their frame,
+// incident direction and textures cached), to rounding for the Lambertian fast path.
+TEST(PointVPLKernel, PreparedEntriesEqualEvalFromTheRecord) {
+  const Scene s = lightcuts_test::mixed_scene(8, true);
+  const VPLSet vpls = lightcuts_test::make_vpls(s, 2000, 6);
+  for (float b : {kInfinity, 5.f}) {
+    PointVPLKernel kernel(b, kInfinity);
+    kernel.prepare(s, vpls);
+    size_t glossy = 0, valid = 0;
+    for (const Receiver& r : lightcuts_test::camera_receivers(s)) {
+      for (size_t j = 0; j < vpls.size(); ++j) {
+        const KernelEval a = kernel.eval_index(s, r, vpls, j), e = kernel.eval(s, r, vpls.vpls[j]);
+        ASSERT_EQ(a.valid(), e.valid()) << j;
+        if (!a.valid()) continue;
+        ++valid;
+        if (vpls.vpls[j].type() == VPLType::Surface && !s.bsdfs[vpls.vpls[j].index()]->is_lambertian()) {
+          ++glossy;  // the same arithmetic in the same order: bitwise
+          EXPECT_TRUE(a.value.r == e.value.r && a.value.g == e.value.g && a.value.b == e.value.b) << j;
+          EXPECT_TRUE(a.unbounded.r == e.unbounded.r && a.unbounded.g == e.unbounded.g) << j;
+        } else {  // the Lambertian fast path computes G from the unnormalised offset: rounding apart
+          for (int c = 0; c < 3; ++c) EXPECT_NEAR(a.value[c], e.value[c], 1e-5f * e.value[c] + 1e-30f) << j;
+        }
+      }
+    }
+    EXPECT_GT(glossy, 10000u);
+    EXPECT_GT(valid, 50000u);
+  }
+}

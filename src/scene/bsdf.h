@@ -89,6 +89,14 @@ class BSDF {
     return INFINITY;
   }
   virtual std::string to_string() const = 0;
+  // A copy whose textures are constants, their values at ctx.uv: f, pdf and sample at that uv
+  // return bitwise what this BSDF returns, with no texture lookup (a glossy VPL's BSDF is
+  // evaluated at its one uv once per receiver). Valid at ctx.uv only. Null when this BSDF
+  // looks up no texture, or keeps nothing a lookup would save.
+  virtual std::shared_ptr<const BSDF> with_textures_at(const BSDFContext& ctx) const {
+    (void)ctx;
+    return nullptr;
+  }
   // True when f(wo, wi) does not depend on the directions, only on whether they are on
   // allowed sides (Lambertian, one- or two-sided). Many-light kernels then evaluate f once
   // per receiver or VPL instead of once per pair (the hot loop of Eq. 8).

@@ -75,5 +75,7 @@ class CheckerboardTexture final : public Texture {
 
 using TextureRef = std::shared_ptr<const Texture>;
 inline TextureRef constant_texture(RGB v) { return std::make_shared<ConstantTexture>(v); }
+// t itself when it is constant, else a constant of its value at uv (BSDF::with_textures_at).
+inline TextureRef texture_at(const TextureRef& t, Vec2 uv) { return t->is_constant() ? t : constant_texture(t->eval(uv)); }
 
 }  // namespace ml

@@ -74,6 +74,8 @@ KernelEval PointVPLKernel::finish(KernelEval out) const {
 void PointVPLKernel::prepare(const Scene& scene, const VPLSet& vpls) {
   prepared_set_ = &vpls;
   prepared_.resize(vpls.size());
+  glossy_.clear();
+  baked_.clear();
   for (size_t j = 0; j < vpls.size(); ++j) {
     const VPL& v = vpls.vpls[j];
     Prepared& c = prepared_[j];
@@ -84,6 +86,7 @@ void PointVPLKernel::prepare(const Scene& scene, const VPLSet& vpls) {
     c.directional = v.type() == VPLType::Directional;
     c.depth = v.depth;
     c.incident_side = 1.f;
+    c.glossy = kNoGlossy;
     if (v.type() == VPLType::Surface) {
       const BSDF& b = *scene.bsdfs[v.index()];
       if (b.is_lambertian()) {
@@ -95,9 +98,47 @@ void PointVPLKernel::prepare(const Scene& scene, const VPLSet& vpls) {
         c.flux_f = v.flux * b.f(BSDFContext{v.uv, TransportMode::Radiance}, Vec3(0.f, 0.f, wl.z >= 0.f ? 1.f : -1.f), wl);
         c.incident_side = wl.z >= 0.f ? 1.f : -1.f;
         c.fast = true;
+      } else {
+        Glossy g;
+        g.ctx = BSDFContext{v.uv, TransportMode::Radiance};
+        g.frame = Frame::from_normal(c.n);
+        g.wi_local = g.frame.to_local(v.incident());
+        g.bsdf = &b;
+        if (BSDFRef at_uv = b.with_textures_at(g.ctx)) {
+          g.bsdf = at_uv.get();
+          baked_.push_back(std::move(at_uv));
+        }
+        c.glossy = uint32_t(glossy_.size());
+        glossy_.push_back(g);
       }
     }
   }
+}
+
+// eval()'s Surface case for a non-Lambertian VPL, from its prepared data: the same arithmetic
+// in the same order (bitwise the same result), without decoding or texture lookups.
+KernelEval PointVPLKernel::eval_glossy(const Receiver& r, const Prepared& c) const {
+  KernelEval out;
+  const SurfaceInteraction& si = r.si;
+  if (c.depth > r.max_vpl_depth) return out;
+  const Glossy& g = glossy_[c.glossy];
+  Vec3 d = c.p - si.p;
+  float dist2 = length_squared(d);
+  if (!(dist2 > 0.f)) return out;
+  float dist = std::sqrt(dist2);
+  Vec3 w = d / dist;  // receiver -> VPL
+  Vec3 wi_x = si.to_local(w);
+  RGB fx = receiver_f(r, wi_x);
+  if (fx.is_black()) return out;
+  float cos_y = dot(c.n, -w);
+  RGB fy = g.bsdf->f(g.ctx, g.frame.to_local(-w), g.wi_local);
+  if (fy.is_black()) return out;
+  float G = std::abs(wi_x.z) * std::abs(cos_y) / dist2;
+  RGB common = fx * fy * c.flux_f;
+  out.unbounded = common * G;
+  out.value = common * std::min(G, g_bound_);
+  out.shadow = si.spawn_to(c.p);
+  return finish(out);
 }
 
 KernelEval PointVPLKernel::eval_index(const Scene& scene, const Receiver& r, const VPLSet& vpls, size_t j) const {
@@ -114,6 +155,7 @@ KernelEval PointVPLKernel::eval_index(const Scene& scene, const Receiver& r, con
     out.shadow = Ray{dot(w, r.si.ng) > 0.f ? r.origin_front : r.origin_back, w, 0.f, kInfinity};
     return finish(out);
   }
+  if (c.glossy != kNoGlossy) return eval_glossy(r, c);
   if (!c.fast || !r.lambertian) {
     return eval(scene, r, vpls.vpls[j]);
   }
@@ -171,7 +213,7 @@ size_t PointVPLKernel::eval_batch(const Scene& scene, const Receiver& r, const V
       rays[m].set(Ray{dot(w, ng) > 0.f ? r.origin_front : r.origin_back, w, 0.f, kInfinity});
       ++m;
     } else {
-      KernelEval e = eval(scene, r, vpls.vpls[j]);
+      KernelEval e = c.glossy != kNoGlossy ? eval_glossy(r, c) : eval(scene, r, vpls.vpls[j]);
       if (!e.valid()) continue;
       rays[m].set(e.shadow);
       values[m] = e.value;

@@ -32,11 +32,25 @@ class PointVPLKernel final : public VPLKernel {
     uint32_t depth;  // sign of dot(n, incident): a Lambertian VPL reflects to that side only
     bool fast;           // Lambertian Surface VPL
     bool directional;    // Directional VPL: n is the direction light travels
+    uint32_t glossy = kNoGlossy;  // other Surface VPLs: index into glossy_
   };
+  // Non-Lambertian Surface VPLs: what eval() would otherwise decode and look up per receiver
+  // (the frame, the incident direction, and the textures: 5% of the Modern Hall's Lightcuts
+  // profile was BitmapTexture::eval of the wood and tile VPLs).
+  struct Glossy {
+    const BSDF* bsdf;  // the VPL's BSDF with its textures at the VPL's uv (owned by baked_)
+    Frame frame;       // around the VPL's normal
+    Vec3 wi_local;     // toward the previous path vertex, in that frame
+    BSDFContext ctx;
+  };
+  static constexpr uint32_t kNoGlossy = ~0u;
+  KernelEval eval_glossy(const Receiver& r, const Prepared& c) const;
   KernelEval finish(KernelEval e) const;
   float g_bound_, clamp_;
   const VPLSet* prepared_set_ = nullptr;
   std::vector<Prepared> prepared_;
+  std::vector<Glossy> glossy_;
+  std::vector<BSDFRef> baked_;
 };
 
 }  // namespace ml

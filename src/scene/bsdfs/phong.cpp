@@ -124,6 +124,13 @@ class Phong final : public BSDF {
   std::string to_string() const override {
     return fmt::format("Phong[kd={}, ks={}, exponent={}]", kd_->to_string(), ks_->to_string(), n_);
   }
+  BSDFRef with_textures_at(const BSDFContext& ctx) const override {
+    if (kd_->is_constant() && ks_->is_constant()) return nullptr;
+    auto c = std::make_shared<Phong>(*this);  // keeps spec_weight_ from the textures' means
+    c->kd_ = texture_at(kd_, ctx.uv);
+    c->ks_ = texture_at(ks_, ctx.uv);
+    return c;
+  }
 
  private:
   // The normalised lobe (n + 2) / (2 pi) cos^n at `angle` from the mirror direction (its peak

@@ -97,6 +97,13 @@ class Plastic final : public BSDF {
     return fmt::format("Plastic[eta={}, diffuse_reflectance={}, specular_reflectance={}, nonlinear={}]", eta_,
                        diffuse_->to_string(), spec_->to_string(), nonlinear_);
   }
+  BSDFRef with_textures_at(const BSDFContext& ctx) const override {
+    if (diffuse_->is_constant() && spec_->is_constant()) return nullptr;
+    auto c = std::make_shared<Plastic>(*this);  // keeps the sampling weight from the textures' means
+    c->diffuse_ = texture_at(diffuse_, ctx.uv);
+    c->spec_ = texture_at(spec_, ctx.uv);
+    return c;
+  }
 
  private:
   // Probability of sampling the coating given the Fresnel reflectance at wo.

@@ -38,7 +38,7 @@ class Principled final : public BSDF {
     float sp = specular == 0.f ? 1e-3f : specular;
     eta_ = 2.f / (1.f - std::sqrt(0.08f * sp)) - 1.f;
     prob_diffuse_ = (1.f - metallic_) / (1.f + (1.f - metallic_));
-    da_ = FresnelWeightedDBound(distr_, [this](float c) {
+    da_ = std::make_shared<const FresnelWeightedDBound>(distr_, [this](float c) {
       return (1.f - metallic_) * fresnel_dielectric(c, eta_) + metallic_ * schlick_weight(c);
     });
   }
@@ -139,7 +139,7 @@ class Principled final : public BSDF {
   float specular_f_cos(const BSDFContext& ctx, const Vec3& wo, float theta_h, float g1_wi) const {
     // The joint bound, or F <= (1 - m) + m max(1, b_max) where that is smaller (grazing wo: F -> 1).
     const float b_max = base_->eval(ctx.uv).max_component(), d = distr_.max_D_beyond(theta_h);
-    const float df = std::min(da_(wo.z, theta_h) + metallic_ * b_max * d,
+    const float df = std::min((*da_)(wo.z, theta_h) + metallic_ * b_max * d,
                               ((1.f - metallic_) + metallic_ * std::max(1.f, b_max)) * d);
     return distr_.lobe_f_cos_bound(wo, df, g1_wi);
   }
@@ -153,13 +153,20 @@ class Principled final : public BSDF {
     return fmt::format("Principled[base_color={}, metallic={}, roughness={}, specular={} (eta={})]",
                        base_->to_string(), metallic_, roughness_, specular_, eta_);
   }
+  BSDFRef with_textures_at(const BSDFContext& ctx) const override {
+    if (base_->is_constant()) return nullptr;
+    auto c = std::make_shared<Principled>(*this);  // shares the D F table (da_)
+    c->base_ = texture_at(base_, ctx.uv);
+    return c;
+  }
 
  private:
   TextureRef base_;
   float metallic_, roughness_, specular_;
   Microfacet distr_;
   float eta_, prob_diffuse_;
-  FresnelWeightedDBound da_;  // D (1 - m) F_dielectric + D m w, bounded together
+  // D (1 - m) F_dielectric + D m w, bounded together (8 KB: shared by with_textures_at's copies)
+  std::shared_ptr<const FresnelWeightedDBound> da_;
 };
 
 }  // namespace

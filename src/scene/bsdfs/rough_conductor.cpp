@@ -78,6 +78,12 @@ class RoughConductor final : public BSDF {
     return fmt::format("RoughConductor[distribution={}, eta=({}, {}, {}), k=({}, {}, {}), specular_reflectance={}]",
                        distr_.to_string(), eta_.r, eta_.g, eta_.b, k_.r, k_.g, k_.b, spec_->to_string());
   }
+  BSDFRef with_textures_at(const BSDFContext& ctx) const override {
+    if (spec_->is_constant()) return nullptr;
+    auto c = std::make_shared<RoughConductor>(*this);
+    c->spec_ = texture_at(spec_, ctx.uv);
+    return c;
+  }
 
  private:
   Microfacet distr_;

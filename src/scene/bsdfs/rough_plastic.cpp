@@ -58,7 +58,7 @@ class RoughPlastic final : public BSDF {
     internal_reflectance_ = float(2 * sum);
     // F D bounded together: the Fresnel factor at the lobe's peak (~0.04 at normal incidence
     // for eta 1.5), not F <= 1.
-    df_ = FresnelWeightedDBound(distr_, [this](float c) { return fresnel_dielectric(c, eta_); });
+    df_ = std::make_shared<const FresnelWeightedDBound>(distr_, [this](float c) { return fresnel_dielectric(c, eta_); });
   }
 
   RGB f(const BSDFContext& ctx, const Vec3& wo, const Vec3& wi) const override {
@@ -139,11 +139,18 @@ class RoughPlastic final : public BSDF {
     return fmt::format("RoughPlastic[distribution={}, eta={}, diffuse_reflectance={}, specular_reflectance={}, nonlinear={}]",
                        distr_.to_string(), eta_, diffuse_->to_string(), spec_->to_string(), nonlinear_);
   }
+  BSDFRef with_textures_at(const BSDFContext& ctx) const override {
+    if (diffuse_->is_constant() && spec_->is_constant()) return nullptr;
+    auto c = std::make_shared<RoughPlastic>(*this);  // shares the D F table (df_)
+    c->diffuse_ = texture_at(diffuse_, ctx.uv);
+    c->spec_ = texture_at(spec_, ctx.uv);
+    return c;
+  }
 
  private:
   // The glossy part's f cos_i bound with h beyond theta_h and G1(wi) <= g1_wi.
   float glossy_f_cos(const BSDFContext& ctx, const Vec3& wo, float theta_h, float g1_wi) const {
-    return spec_->eval(ctx.uv).max_component() * distr_.lobe_f_cos_bound(wo, df_(wo.z, theta_h), g1_wi);
+    return spec_->eval(ctx.uv).max_component() * distr_.lobe_f_cos_bound(wo, (*df_)(wo.z, theta_h), g1_wi);
   }
   // Upper bound of the diffuse part's f for this wo (T(cos_i) <= 1).
   float diffuse_f(const BSDFContext& ctx, const Vec3& wo) const {
@@ -173,7 +180,7 @@ class RoughPlastic final : public BSDF {
   float spec_weight_;
   std::array<float, kTableRes> transmittance_{};
   float internal_reflectance_ = 0;
-  FresnelWeightedDBound df_;
+  std::shared_ptr<const FresnelWeightedDBound> df_;  // 8 KB: shared by with_textures_at's copies
 };
 
 }  // namespace

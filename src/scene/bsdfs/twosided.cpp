@@ -60,6 +60,10 @@ class TwoSided final : public BSDF {
     return inner_->max_f(ctx, front(wo));
   }
   std::string to_string() const override { return fmt::format("TwoSided[{}]", inner_->to_string()); }
+  BSDFRef with_textures_at(const BSDFContext& ctx) const override {
+    BSDFRef inner = inner_->with_textures_at(ctx);
+    return inner ? std::make_shared<TwoSided>(std::move(inner)) : nullptr;
+  }
 
  private:
   BSDFRef inner_;
