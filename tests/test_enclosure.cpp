@@ -417,3 +417,30 @@ TEST(PointVPLKernel, PreparedEntriesEqualEvalFromTheRecord) {
     EXPECT_GT(valid, 50000u);
   }
 }
+
+// What reconstruction cuts learn from a sample: clusters and lights the closed box stops are
+// in its cut records, occluded (an absent child would let reconstruction count its parent as
+// visible everywhere).
+TEST(Enclosure, LightcutsRecordsBlockedSkyAsOccludedForReconstruction) {
+  const Scene s = open_top_box();
+  const VPLSet vpls = lightcuts_test::make_vpls(s, 3000, 4);
+  LightcutsOptions o;
+  LightcutsEvaluator lc(o);
+  lc.prepare(s, vpls);
+  const LightTree& t = lc.tree();
+  PointVPLKernel kernel(kInfinity, kInfinity);
+  kernel.prepare(s, vpls);
+  size_t blocked_records = 0;
+  for (const Receiver& r : lightcuts_test::camera_receivers(s)) {
+    ShadeCounts counts;
+    CutResult res;
+    lc.shade_cut(s, r, vpls, kernel, counts, &res, nullptr);
+    for (const CutRecord& c : res.cut) {
+      if (t.kind(c.node) != LightTreeKind::Directional || !s.enclosure().blocks(r.si.p, t.lo(c.node), t.hi(c.node)))
+        continue;
+      ++blocked_records;
+      EXPECT_EQ(c.visibility, 0) << "node " << c.node;
+    }
+  }
+  EXPECT_GT(blocked_records, 1000u);
+}
