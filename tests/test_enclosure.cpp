@@ -198,6 +198,16 @@ int check_blocked_against_rays(const Scene& s, const std::vector<Receiver>& rs, 
   PCG32 rng(7, 3);
   for (size_t i = 0; i < rs.size(); ++i) {
     const Receiver& r = rs[i];
+    // Single directions (the kernels' and the path tracer's test).
+    const SceneEnclosure::View view = s.enclosure().view(r.si.p);
+    for (int k = 0; k < boxes_per_receiver; ++k) {
+      const Vec3 w = square_to_uniform_sphere(Vec2(rng.next_float(), rng.next_float()));
+      if (!s.enclosure().blocks(view, w)) continue;
+      ++blocked;
+      const Vec3 o = dot(w, r.si.ng) > 0.f ? r.origin_front : r.origin_back;
+      ++checked_rays;
+      EXPECT_TRUE(s.occluded(Ray{o, w, 0.f, kInfinity})) << "receiver " << i << ", single direction";
+    }
     for (int k = 0; k < boxes_per_receiver; ++k) {
       const Vec3 d = square_to_uniform_sphere(Vec2(rng.next_float(), rng.next_float()));
       const float h = 0.3f * rng.next_float() * rng.next_float();

@@ -174,6 +174,39 @@ bool SceneEnclosure::blocks(const Vec3& x_lo, const Vec3& x_hi, const Vec3& d_lo
   return true;
 }
 
+SceneEnclosure::View SceneEnclosure::view(const Vec3& x) const {
+  View v;
+  v.x = x;
+  v.claims = any_closed_;
+  for (int k = 0; k < 3; ++k) v.claims = v.claims && x[k] >= box_.lo[k] && x[k] <= box_.hi[k];
+  for (int f = 0; f < 6; ++f) {
+    const int a = f / 2;
+    v.h[size_t(f)] = f % 2 ? box_.hi[a] - x[a] : x[a] - box_.lo[a];
+    if (!(v.h[size_t(f)] > margin_)) v.near = uint8_t(v.near | (1u << f));
+  }
+  return v;
+}
+
+bool SceneEnclosure::blocks(const View& v, const Vec3& d) const {
+  if (!v.claims) return false;
+  for (int f = 0; f < 6; ++f) {
+    const int a = f / 2;
+    const float o = f % 2 ? d[a] : -d[a];  // outward component
+    if (o < 0.f) continue;
+    if ((v.near >> f) & 1u || !(o >= 0.f)) return false;  // near f and not moving away; NaN
+    if (o == 0.f || closed_[size_t(f)]) continue;
+    // An open face: is the plane hit inside it (with the margin's slack)?
+    const float t = v.h[size_t(f)] / o;
+    bool inside = true;
+    for (int b : {(a + 1) % 3, (a + 2) % 3}) {
+      const float p = v.x[b] + t * d[b];
+      if (p < box_.lo[b] - margin_ || p > box_.hi[b] + margin_) inside = false;
+    }
+    if (inside) return false;
+  }
+  return true;
+}
+
 std::string SceneEnclosure::to_string() const {
   std::string s;
   for (int f = 0; f < 6; ++f) {

@@ -52,7 +52,18 @@ class SceneEnclosure {
   // unsure (a point near or outside a face, a box of directions holding the origin).
   bool blocks(const Vec3& x_lo, const Vec3& x_hi, const Vec3& d_lo, const Vec3& d_hi) const;
   bool blocks(const Vec3& x, const Vec3& d_lo, const Vec3& d_hi) const { return blocks(x, x, d_lo, d_hi); }
-  bool blocks(const Vec3& x, const Vec3& dir) const { return blocks(x, x, dir, dir); }
+  bool blocks(const Vec3& x, const Vec3& dir) const { return blocks(view(x), dir); }
+  // One point's part of the test, computed once: brute force asks it for every directional
+  // VPL of every receiver (19k calls per receiver in Sponza at 10^5 lights).
+  struct View {
+    Vec3 x;
+    std::array<float, 6> h{};  // distance to each face's plane
+    bool claims = false;       // some face is closed and x is inside the box
+    uint8_t near = 0;          // bit f: x is within the margin of face f
+  };
+  View view(const Vec3& x) const;
+  // blocks(x, dir) for one direction (the same claim, the same margins).
+  bool blocks(const View& v, const Vec3& dir) const;
   // "-y +x ..." (the closed faces), or "none".
   std::string to_string() const;
 

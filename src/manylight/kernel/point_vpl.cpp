@@ -186,6 +186,7 @@ size_t PointVPLKernel::eval_batch(const Scene& scene, const Receiver& r, const V
   const Vec3 x = r.si.p, nx = r.si.shading.n, ng = r.si.ng;
   const float wo_side = r.wo.z;
   const SceneEnclosure& enclosure = scene.enclosure();
+  const SceneEnclosure::View sky = enclosure.view(x);
   for (size_t j = begin; j < end; ++j) {
     const Prepared& c = prepared_[j];
     if (c.fast) {
@@ -207,7 +208,7 @@ size_t PointVPLKernel::eval_batch(const Scene& scene, const Receiver& r, const V
     } else if (c.directional) {
       Vec3 w = -c.n;
       float cos_x = dot(nx, w);
-      if (cos_x * wo_side <= 0.f || enclosure.blocks(x, w)) continue;
+      if (cos_x * wo_side <= 0.f || enclosure.blocks(sky, w)) continue;
       values[m] = r.f_lambert * c.flux_f * std::abs(cos_x);
       unbounded[m] = values[m].luminance();
       rays[m].set(Ray{dot(w, ng) > 0.f ? r.origin_front : r.origin_back, w, 0.f, kInfinity});
