@@ -450,6 +450,7 @@ TEST(Enclosure, LightcutsRecordsBlockedSkyAsOccludedForReconstruction) {
         continue;
       ++blocked_records;
       EXPECT_EQ(c.visibility, 0) << "node " << c.node;
+      EXPECT_TRUE(c.culled) << "node " << c.node << ": not part of the cut";
     }
   }
   EXPECT_GT(blocked_records, 1000u);

@@ -69,8 +69,9 @@ int main(int argc, char** argv) {
         Row& row = rows[r.si.bsdf->to_string().substr(0, 32)];
         row.receivers += 1;
         row.rays += double(c.shadow_rays);
-        sizes.push_back(double(res.cut.size()));
+        sizes.push_back(double(std::count_if(res.cut.begin(), res.cut.end(), [](const CutRecord& cr) { return !cr.culled; })));
         for (const CutRecord& cr : res.cut) {
+          if (cr.culled) continue;  // a blocked sky cluster, recorded for reconstruction cuts only
           row.cut += 1;
           if (t.is_leaf(cr.node)) {
             row.leaves += 1;

@@ -138,16 +138,31 @@ SceneEnclosure SceneEnclosure::find(const std::vector<TriangleMesh>& meshes, con
 
 bool SceneEnclosure::blocks(const Vec3& x_lo, const Vec3& x_hi, const Vec3& d_lo, const Vec3& d_hi) const {
   if (!any_closed()) return false;
-  if (d_lo.x <= 0.f && d_hi.x >= 0.f && d_lo.y <= 0.f && d_hi.y >= 0.f && d_lo.z <= 0.f && d_hi.z >= 0.f)
-    return false;  // the cone is every direction
   for (int k = 0; k < 3; ++k)
     if (!(x_lo[k] >= box_.lo[k] && x_hi[k] <= box_.hi[k])) return false;  // not inside: no claim
+  // How far the points are from each face's plane.
+  std::array<float, 6> h_min, h_max;
+  for (int f = 0; f < 6; ++f) {
+    const int a = f / 2;
+    h_min[size_t(f)] = f % 2 ? box_.hi[a] - x_hi[a] : x_lo[a] - box_.lo[a];
+    h_max[size_t(f)] = f % 2 ? box_.hi[a] - x_lo[a] : x_hi[a] - box_.lo[a];
+  }
+  return blocks_from(x_lo, x_hi, h_min, h_max, d_lo, d_hi);
+}
+
+bool SceneEnclosure::blocks(const View& v, const Vec3& d_lo, const Vec3& d_hi) const {
+  return v.claims && blocks_from(v.x, v.x, v.h, v.h, d_lo, d_hi);
+}
+
+bool SceneEnclosure::blocks_from(const Vec3& x_lo, const Vec3& x_hi, const std::array<float, 6>& h_lo,
+                                 const std::array<float, 6>& h_hi, const Vec3& d_lo, const Vec3& d_hi) const {
+  if (d_lo.x <= 0.f && d_hi.x >= 0.f && d_lo.y <= 0.f && d_hi.y >= 0.f && d_lo.z <= 0.f && d_hi.z >= 0.f)
+    return false;  // the cone is every direction
   for (int f = 0; f < 6; ++f) {
     const int a = f / 2;
     const bool high = f % 2;
     // How far the points are from the face's plane, and how fast directions move toward it.
-    const float h_min = high ? box_.hi[a] - x_hi[a] : x_lo[a] - box_.lo[a];
-    const float h_max = high ? box_.hi[a] - x_lo[a] : x_hi[a] - box_.lo[a];
+    const float h_min = h_lo[size_t(f)], h_max = h_hi[size_t(f)];
     const float o_lo = high ? d_lo[a] : -d_hi[a], o_hi = high ? d_hi[a] : -d_lo[a];
     if (o_hi < 0.f) continue;  // every direction moves away from f
     // On or near f (a receiver on it may have its shadow-ray origin offset to the outside)

@@ -64,10 +64,15 @@ class SceneEnclosure {
   View view(const Vec3& x) const;
   // blocks(x, dir) for one direction (the same claim, the same margins).
   bool blocks(const View& v, const Vec3& dir) const;
+  // blocks(x, d_lo, d_hi) from a view of x (Lightcuts' directional clusters, per receiver).
+  bool blocks(const View& v, const Vec3& d_lo, const Vec3& d_hi) const;
   // "-y +x ..." (the closed faces), or "none".
   std::string to_string() const;
 
  private:
+  // The box test with the points' distances to the six face planes given.
+  bool blocks_from(const Vec3& x_lo, const Vec3& x_hi, const std::array<float, 6>& h_lo,
+                   const std::array<float, 6>& h_hi, const Vec3& d_lo, const Vec3& d_hi) const;
   AABB box_;
   float margin_ = 0;  // points nearer a face than this treat it as open (ray-origin offsets)
   std::array<bool, 6> closed_{};

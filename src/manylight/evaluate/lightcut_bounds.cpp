@@ -116,7 +116,10 @@ ReceiverBounds make_receiver_bounds(const Receiver& r, const VPLKernel& kernel, 
 ReceiverBounds make_receiver_bounds(const Scene& scene, const Receiver& r, const VPLKernel& kernel,
                                     bool grazing_bounds) {
   ReceiverBounds rb = make_receiver_bounds(r, kernel, grazing_bounds);
-  if (scene.enclosure().any_closed()) rb.enclosure = &scene.enclosure();
+  if (scene.enclosure().any_closed()) {
+    rb.enclosure = &scene.enclosure();
+    rb.sky = rb.enclosure->view(rb.x);
+  }
   return rb;
 }
 
@@ -224,7 +227,7 @@ float bound_impl(const ReceiverBounds& rb, const LightTree& tree, uint32_t node,
   MaterialBound mb = material_bound(rb, tree, node);
   if (!(mb.f_cos > 0.f)) return 0.f;
   if (rb.enclosure && tree.kind(node) == LightTreeKind::Directional &&
-      rb.enclosure->blocks(rb.x, tree.lo(node), tree.hi(node)))
+      rb.enclosure->blocks(rb.sky, tree.lo(node), tree.hi(node)))
     return 0.f;
   float min_d2 = 0.f;
   if (importance) min_d2 = 0.25f * length_squared(tree.hi(node) - tree.lo(node));

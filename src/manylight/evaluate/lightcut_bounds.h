@@ -119,6 +119,7 @@ struct ReceiverBounds {
   // The scene's closed bounding-box faces: directional nodes whose every direction they stop
   // send exactly nothing (enclosure.h), so the bound is 0 there. Null: not used.
   const SceneEnclosure* enclosure = nullptr;
+  SceneEnclosure::View sky;  // enclosure's view of x
 };
 // grazing_bounds = false leaves glossy receivers without the grazing bands and f_max (Stochastic
 // Lightcuts: its cut must keep refining the receiver's own floor, stochastic_lightcuts.cpp).

@@ -31,6 +31,9 @@ namespace ml {
 struct CutRecord {
   uint32_t node;
   int8_t visibility;  // 1 visible, 0 occluded, -1 no ray (the representative sends nothing here)
+  // Not in the cut: a cluster or light the scene's closed box stops (enclosure.h), culled and
+  // recorded as occluded for reconstruction cuts.
+  bool culled = false;
 };
 
 struct CutResult {
