@@ -28,7 +28,9 @@ inline void prepare_receiver(Receiver& r) {
 }
 
 // f_x(wo, wi) (wi in the local shading frame): for Lambertian receivers the value computed
-// once, which is what the BSDF would return (no texture lookup per light).
+// once, which is what the BSDF would return (no texture lookup per light). The side test is
+// TwoSided's; a one-sided Diffuse tests signs instead, which differs only where the product of
+// the two cosines underflows (both below ~1e-19), where the contribution, times |cos|, is 0.
 inline RGB receiver_f(const Receiver& r, const Vec3& wi) {
   if (r.lambertian) return wi.z * r.wo.z > 0.f ? r.f_lambert : RGB(0.f);
   return r.si.bsdf->f(r.ctx, r.wo, wi);

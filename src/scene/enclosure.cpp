@@ -203,7 +203,7 @@ SceneEnclosure::View SceneEnclosure::view(const Vec3& x) const {
 }
 
 bool SceneEnclosure::blocks(const View& v, const Vec3& d) const {
-  if (!v.claims) return false;
+  if (!v.claims || !(d.x != 0.f || d.y != 0.f || d.z != 0.f)) return false;  // (a zero direction is none)
   for (int f = 0; f < 6; ++f) {
     const int a = f / 2;
     const float o = f % 2 ? d[a] : -d[a];  // outward component

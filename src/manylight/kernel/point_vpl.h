@@ -16,8 +16,10 @@ class PointVPLKernel final : public VPLKernel {
   size_t eval_batch(const Scene& scene, const Receiver& r, const VPLSet& vpls, size_t begin, size_t end, PackedRay* rays,
                     RGB* values, float* unbounded) const override;
   void prefetch(const VPLSet& vpls, size_t j) const override {
+    // The prepared entry only: the record is read by eval() for area-light samples and delta
+    // lights alone (glossy VPLs use glossy_).
     if (&vpls == prepared_set_ && j < prepared_.size()) __builtin_prefetch(&prepared_[j]);
-    VPLKernel::prefetch(vpls, j);  // the record too: eval() reads it for non-Lambertian VPLs
+    else VPLKernel::prefetch(vpls, j);
   }
   std::string to_string() const override;
   float g_bound() const { return g_bound_; }
