@@ -85,7 +85,7 @@ void PointVPLKernel::prepare(const Scene& scene, const VPLSet& vpls) {
     c.fast = false;
     c.directional = v.type() == VPLType::Directional;
     c.depth = v.depth;
-    c.incident_side = 1.f;
+    c.incident_side = 1;
     c.glossy = kNoGlossy;
     if (v.type() == VPLType::Surface) {
       const BSDF& b = *scene.bsdfs[v.index()];
@@ -96,7 +96,7 @@ void PointVPLKernel::prepare(const Scene& scene, const VPLSet& vpls) {
         // f for any outgoing direction on the incident side (zero if that side is the back of
         // a one-sided surface: the VPL then lights nothing).
         c.flux_f = v.flux * b.f(BSDFContext{v.uv, TransportMode::Radiance}, Vec3(0.f, 0.f, wl.z >= 0.f ? 1.f : -1.f), wl);
-        c.incident_side = wl.z >= 0.f ? 1.f : -1.f;
+        c.incident_side = wl.z >= 0.f ? 1 : -1;
         c.fast = true;
       } else {
         Glossy g;

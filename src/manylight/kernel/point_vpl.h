@@ -30,12 +30,13 @@ class PointVPLKernel final : public VPLKernel {
   struct Prepared {
     Vec3 p, n;
     RGB flux_f;          // Lambertian Surface VPLs: flux * f_y; others: flux
-    float incident_side;
-    uint32_t depth;  // sign of dot(n, incident): a Lambertian VPL reflects to that side only
-    bool fast;           // Lambertian Surface VPL
-    bool directional;    // Directional VPL: n is the direction light travels
+    uint32_t depth;
     uint32_t glossy = kNoGlossy;  // other Surface VPLs: index into glossy_
+    int8_t incident_side;  // sign of dot(n, incident): a Lambertian VPL reflects to that side only
+    bool fast;             // Lambertian Surface VPL
+    bool directional;      // Directional VPL: n is the direction light travels
   };
+  static_assert(sizeof(Prepared) == 48, "one entry per VPL in the hot loops: keep it 48 bytes");
   // Non-Lambertian Surface VPLs: what eval() would otherwise decode and look up per receiver
   // (the frame, the incident direction, and the textures: 5% of the Modern Hall's Lightcuts
   // profile was BitmapTexture::eval of the wood and tile VPLs).
