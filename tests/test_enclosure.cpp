@@ -367,18 +367,31 @@ TEST(Enclosure, BlockedBoxesOfReceiversAreOccluded) {
   EXPECT_GT(claimed, 300);
 }
 
+namespace {
+
+// Lightcuts and the point kernel, prepared on the open-top box's VPLs.
+struct BoxLightcuts {
+  Scene s = open_top_box();
+  VPLSet vpls = lightcuts_test::make_vpls(s, 3000, 4);
+  LightcutsEvaluator lc{LightcutsOptions{}};
+  PointVPLKernel kernel{kInfinity, kInfinity};
+  BoxLightcuts() {
+    lc.prepare(s, vpls);
+    kernel.prepare(s, vpls);
+  }
+};
+
+}  // namespace
+
 // At the call site: a directional light-tree node that Lightcuts' bound culls only because of
 // the enclosure holds no light whose shadow ray from the receiver escapes.
 TEST(Enclosure, LightcutsCullsOnlyDirectionalClustersWhoseEveryLightIsOccluded) {
-  const Scene s = open_top_box();
-  const VPLSet vpls = lightcuts_test::make_vpls(s, 3000, 4);
-  LightcutsOptions o;
-  LightcutsEvaluator lc(o);
-  lc.prepare(s, vpls);
-  const LightTree& t = lc.tree();
+  const BoxLightcuts f;
+  const Scene& s = f.s;
+  const VPLSet& vpls = f.vpls;
+  const PointVPLKernel& kernel = f.kernel;
+  const LightTree& t = f.lc.tree();
   ASSERT_NE(t.root(LightTreeKind::Directional), LightTree::kNone);
-  PointVPLKernel kernel(kInfinity, kInfinity);
-  kernel.prepare(s, vpls);
   int culled = 0;
   for (const Receiver& r : lightcuts_test::camera_receivers(s)) {
     const ReceiverBounds with = make_receiver_bounds(s, r, kernel), without = make_receiver_bounds(r, kernel);
@@ -432,19 +445,14 @@ TEST(PointVPLKernel, PreparedEntriesEqualEvalFromTheRecord) {
 // in its cut records, occluded (an absent child would let reconstruction count its parent as
 // visible everywhere).
 TEST(Enclosure, LightcutsRecordsBlockedSkyAsOccludedForReconstruction) {
-  const Scene s = open_top_box();
-  const VPLSet vpls = lightcuts_test::make_vpls(s, 3000, 4);
-  LightcutsOptions o;
-  LightcutsEvaluator lc(o);
-  lc.prepare(s, vpls);
-  const LightTree& t = lc.tree();
-  PointVPLKernel kernel(kInfinity, kInfinity);
-  kernel.prepare(s, vpls);
+  const BoxLightcuts f;
+  const Scene& s = f.s;
+  const LightTree& t = f.lc.tree();
   size_t blocked_records = 0;
   for (const Receiver& r : lightcuts_test::camera_receivers(s)) {
     ShadeCounts counts;
     CutResult res;
-    lc.shade_cut(s, r, vpls, kernel, counts, &res, nullptr);
+    f.lc.shade_cut(s, r, f.vpls, f.kernel, counts, &res, nullptr);
     for (const CutRecord& c : res.cut) {
       if (t.kind(c.node) != LightTreeKind::Directional || !s.enclosure().blocks(r.si.p, t.lo(c.node), t.hi(c.node)))
         continue;

@@ -197,7 +197,6 @@ SceneEnclosure::View SceneEnclosure::view(const Vec3& x) const {
   for (int f = 0; f < 6; ++f) {
     const int a = f / 2;
     v.h[size_t(f)] = f % 2 ? box_.hi[a] - x[a] : x[a] - box_.lo[a];
-    if (!(v.h[size_t(f)] > margin_)) v.near = uint8_t(v.near | (1u << f));
   }
   return v;
 }
@@ -208,7 +207,7 @@ bool SceneEnclosure::blocks(const View& v, const Vec3& d) const {
     const int a = f / 2;
     const float o = f % 2 ? d[a] : -d[a];  // outward component
     if (o < 0.f) continue;
-    if ((v.near >> f) & 1u || !(o >= 0.f)) return false;  // near f and not moving away; NaN
+    if (!(v.h[size_t(f)] > margin_) || !(o >= 0.f)) return false;  // near f and not moving away; NaN
     if (o == 0.f || closed_[size_t(f)]) continue;
     // An open face: is the plane hit inside it (with the margin's slack)?
     const float t = v.h[size_t(f)] / o;

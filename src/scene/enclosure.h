@@ -59,7 +59,6 @@ class SceneEnclosure {
     Vec3 x;
     std::array<float, 6> h{};  // distance to each face's plane
     bool claims = false;       // some face is closed and x is inside the box
-    uint8_t near = 0;          // bit f: x is within the margin of face f
   };
   View view(const Vec3& x) const;
   // blocks(x, dir) for one direction (the same claim, the same margins).

@@ -226,9 +226,7 @@ float bound_impl(const ReceiverBounds& rb, const LightTree& tree, uint32_t node,
   if (!(tree.weight(node) > 0.f) || tree.min_depth(node) > rb.max_vpl_depth) return 0.f;
   MaterialBound mb = material_bound(rb, tree, node);
   if (!(mb.f_cos > 0.f)) return 0.f;
-  if (rb.enclosure && tree.kind(node) == LightTreeKind::Directional &&
-      rb.enclosure->blocks(rb.sky, tree.lo(node), tree.hi(node)))
-    return 0.f;
+  if (sky_blocked(rb, tree, node)) return 0.f;
   float min_d2 = 0.f;
   if (importance) min_d2 = 0.25f * length_squared(tree.hi(node) - tree.lo(node));
   float cos_y = 1.f;

@@ -152,6 +152,13 @@ float geometric_bound(const LightTree& tree, uint32_t node, const Vec3& x, float
 // cluster_bound uses it for one receiver, multidimensional Lightcuts for a gather cluster.
 float glossy_node_weight(const LightTree& tree, uint32_t node, const Vec3& dir_lo, const Vec3& dir_hi, float cos_y);
 
+// Whether node is a directional node the receiver's enclosure blocks whole (the file comment's
+// "sky"): exactly zero, not a bound.
+inline bool sky_blocked(const ReceiverBounds& rb, const LightTree& tree, uint32_t node) {
+  return rb.enclosure && tree.kind(node) == LightTreeKind::Directional &&
+         rb.enclosure->blocks(rb.sky, tree.lo(node), tree.hi(node));
+}
+
 // lum(I_C) M G with the clamp: the bound on the luminance the node can send to the receiver.
 // 0 when the node is black, beyond the receiver's max_vpl_depth, or entirely behind it.
 float cluster_bound(const ReceiverBounds& rb, const LightTree& tree, uint32_t node);

@@ -106,19 +106,15 @@ RGB LightcutsEvaluator::shade_cut(const Scene& scene, const Receiver& r, const V
     unb = e.unbounded.luminance();
   };
   // Puts `node` into the cut; `parent` (when refining) lends its representative's value.
-  // Directions the scene's closed box stops (enclosure.h): occluded for certain. Recorded so,
-  // so that reconstruction cuts see such a cluster occluded at this sample rather than absent
-  // (an absent child would let its parent count as visible everywhere).
-  auto sky_blocked = [&](uint32_t node) {
-    return rb.enclosure && tree_.kind(node) == LightTreeKind::Directional &&
-           rb.enclosure->blocks(rb.sky, tree_.lo(node), tree_.hi(node));
-  };
   auto visit = [&](uint32_t node, const CutEntry* parent) {
     const uint32_t rep = tree_.rep(node);
     const bool leaf = tree_.is_leaf(node);
     const float bound = leaf ? 0.f : cluster_bound(rb, tree_, node);
-    if ((!leaf && !(bound > 0.f)) || (leaf && sky_blocked(node))) {  // culled: contributes nothing
-      if (result && (leaf || sky_blocked(node))) leaves.push_back(CutRecord{node, 0, true});
+    if (leaf ? sky_blocked(rb, tree_, node) : !(bound > 0.f)) {  // culled: contributes nothing
+      // Directions the scene's closed box stops are occluded for certain: recorded so, so that
+      // reconstruction cuts see them occluded at this sample rather than absent (an absent
+      // child would let its parent count as visible everywhere).
+      if (result && (leaf || sky_blocked(rb, tree_, node))) leaves.push_back(CutRecord{node, 0, true});
       return;
     }
     // Reconstruction cuts (Walter et al. §5): a cluster that every nearby sample saw occluded,

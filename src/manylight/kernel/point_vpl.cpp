@@ -4,6 +4,37 @@
 
 namespace ml {
 
+namespace {
+
+// Eq. 8 for a VPL at p with normal ny and flux Φ: f_x f_y G_b Φ, with fy_toward(w) giving f_y
+// toward the receiver (w: from the receiver to the VPL). eval() and eval_glossy() share it,
+// so that their results agree bitwise.
+template <class FyToward>
+KernelEval point_vpl_term(const Receiver& r, const Vec3& p, const Vec3& ny, const RGB& flux, float g_bound,
+                          const FyToward& fy_toward) {
+  KernelEval out;
+  const SurfaceInteraction& si = r.si;
+  Vec3 d = p - si.p;
+  float dist2 = length_squared(d);
+  if (!(dist2 > 0.f)) return out;
+  float dist = std::sqrt(dist2);
+  Vec3 w = d / dist;  // receiver -> VPL
+  Vec3 wi_x = si.to_local(w);
+  RGB fx = receiver_f(r, wi_x);
+  if (fx.is_black()) return out;
+  float cos_y = dot(ny, -w);
+  RGB fy = fy_toward(w);
+  if (fy.is_black()) return out;
+  float G = std::abs(wi_x.z) * std::abs(cos_y) / dist2;
+  RGB common = fx * fy * flux;
+  out.unbounded = common * G;
+  out.value = common * std::min(G, g_bound);
+  out.shadow = si.spawn_to(p);
+  return out;
+}
+
+}  // namespace
+
 KernelEval PointVPLKernel::eval(const Scene& scene, const Receiver& r, const VPL& vpl) const {
   KernelEval out;
   const SurfaceInteraction& si = r.si;
@@ -11,30 +42,13 @@ KernelEval PointVPLKernel::eval(const Scene& scene, const Receiver& r, const VPL
   switch (vpl.type()) {
     case VPLType::Surface:
     case VPLType::Oriented: {
-      Vec3 d = vpl.p - si.p;
-      float dist2 = length_squared(d);
-      if (!(dist2 > 0.f)) return out;
-      float dist = std::sqrt(dist2);
-      Vec3 w = d / dist;  // receiver -> VPL
-      Vec3 wi_x = si.to_local(w);
-      RGB fx = receiver_f(r, wi_x);
-      if (fx.is_black()) return out;
-      Vec3 ny = vpl.normal();
-      float cos_y = dot(ny, -w);
-      RGB fy;
-      if (vpl.type() == VPLType::Surface) {
-        const BSDF& bsdf_y = *scene.bsdfs[vpl.index()];
-        Frame fr = Frame::from_normal(ny);
-        fy = bsdf_y.f(BSDFContext{vpl.uv, TransportMode::Radiance}, fr.to_local(-w), fr.to_local(vpl.incident()));
-      } else {
-        fy = scene.lights[vpl.index()]->le(ny, -w);  // one-sided emission
-      }
-      if (fy.is_black()) return out;
-      float G = std::abs(wi_x.z) * std::abs(cos_y) / dist2;
-      RGB common = fx * fy * vpl.flux;
-      out.unbounded = common * G;
-      out.value = common * std::min(G, g_bound_);
-      out.shadow = si.spawn_to(vpl.p);
+      const Vec3 ny = vpl.normal();
+      out = point_vpl_term(r, vpl.p, ny, vpl.flux, g_bound_, [&](const Vec3& w) {
+        if (vpl.type() == VPLType::Oriented) return scene.lights[vpl.index()]->le(ny, -w);  // one-sided emission
+        const Frame fr = Frame::from_normal(ny);
+        return scene.bsdfs[vpl.index()]->f(BSDFContext{vpl.uv, TransportMode::Radiance}, fr.to_local(-w),
+                                           fr.to_local(vpl.incident()));
+      });
       break;
     }
     case VPLType::Directional: {
@@ -115,30 +129,14 @@ void PointVPLKernel::prepare(const Scene& scene, const VPLSet& vpls) {
   }
 }
 
-// eval()'s Surface case for a non-Lambertian VPL, from its prepared data: the same arithmetic
-// in the same order (bitwise the same result), without decoding or texture lookups.
+// eval()'s Surface case for a non-Lambertian VPL, from its prepared data (bitwise the same
+// result), without decoding or texture lookups.
 KernelEval PointVPLKernel::eval_glossy(const Receiver& r, const Prepared& c) const {
-  KernelEval out;
-  const SurfaceInteraction& si = r.si;
-  if (c.depth > r.max_vpl_depth) return out;
+  if (c.depth > r.max_vpl_depth) return KernelEval{};
   const Glossy& g = glossy_[c.glossy];
-  Vec3 d = c.p - si.p;
-  float dist2 = length_squared(d);
-  if (!(dist2 > 0.f)) return out;
-  float dist = std::sqrt(dist2);
-  Vec3 w = d / dist;  // receiver -> VPL
-  Vec3 wi_x = si.to_local(w);
-  RGB fx = receiver_f(r, wi_x);
-  if (fx.is_black()) return out;
-  float cos_y = dot(c.n, -w);
-  RGB fy = g.bsdf->f(g.ctx, g.frame.to_local(-w), g.wi_local);
-  if (fy.is_black()) return out;
-  float G = std::abs(wi_x.z) * std::abs(cos_y) / dist2;
-  RGB common = fx * fy * c.flux_f;
-  out.unbounded = common * G;
-  out.value = common * std::min(G, g_bound_);
-  out.shadow = si.spawn_to(c.p);
-  return finish(out);
+  return finish(point_vpl_term(r, c.p, c.n, c.flux_f, g_bound_, [&](const Vec3& w) {
+    return g.bsdf->f(g.ctx, g.frame.to_local(-w), g.wi_local);
+  }));
 }
 
 KernelEval PointVPLKernel::eval_index(const Scene& scene, const Receiver& r, const VPLSet& vpls, size_t j) const {
