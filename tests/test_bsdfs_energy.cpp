@@ -212,6 +212,43 @@ TEST(BsdfBounds, OffMirrorBoundHoldsAndIsTighterForGlossyLobes) {
   EXPECT_GT(with_lambert, 60u);  // diffuse, Phong, plastics and principled have a Lambertian part
 }
 
+TEST(BsdfBounds, HalfAngleLobeBoundHoldsAndFallsForMicrofacetLobes) {
+  // g |cos| = f |cos| - lambert |cos| over the wi whose half vector is at least theta_h from the
+  // normal (random directions, the sampler's, and a dense ring of half vectors at exactly
+  // theta_h reflected into wi), against max_lobe_f_cos_half_angle.
+  BSDFContext ctx;
+  PCG32 rng(51, 52);
+  auto all = glossy_bound_bsdfs();
+  size_t tighter = 0;
+  for (auto& [name, b] : all)
+    for (float th : {0.f, 30.f, 60.f, 80.f})
+      for (float half_deg : {0.f, 1.f, 3.f, 8.f, 20.f, 40.f}) {
+        const float theta_h = half_deg * kPi / 180.f;
+        const Vec3 wo = dir(th, 15.f);
+        const float lambert = b->max_lambert_part(ctx, wo), lobe = b->max_lobe_f_cos_half_angle(ctx, wo, theta_h);
+        float excess = 0;
+        auto look = [&](const Vec3& wi) {
+          if (!(length_squared(wi) > 0.f) || wi.z * wo.z <= 0.f) return;
+          const Vec3 h = normalize(wo + wi);
+          // (0.1% beyond theta_h: at the band's edge the cosine's float rounding is worth a few
+          // 1e-4 of a steep lobe, which the Lightcuts bounds' widen_cos slack covers.)
+          if (std::abs(h.z) > std::cos(theta_h * 1.001f)) return;
+          const float fc = b->f(ctx, wo, wi).max_component() * std::abs(wi.z);
+          excess = std::max(excess, fc - (lambert * std::abs(wi.z) + lobe) * 1.0001f - 1e-7f);
+        };
+        for (int i = 0; i < 20000; ++i) look((i & 1) ? random_dir(rng) : draw(*b, ctx, wo, rng).wi);
+        for (int k = 0; k < 720; ++k) {
+          const float phi = 2.f * kPi * float(k) / 720.f, a = theta_h * 1.002f;
+          const Vec3 h(std::cos(phi) * std::sin(a), std::sin(phi) * std::sin(a), std::cos(a));
+          look(2.f * dot(wo, h) * h - wo);
+        }
+        EXPECT_LE(excess, 0.f) << name << " theta_o=" << th << " theta_h=" << half_deg;
+        // The bound falls with theta_h for the microfacet lobes (the default stays at the peak).
+        if (half_deg == 20.f && lobe < 0.5f * b->max_lobe_f_cos_half_angle(ctx, wo, 0.f)) ++tighter;
+      }
+  EXPECT_GE(tighter, 30u) << "microfacet lobes fall with the half vector's angle";
+}
+
 TEST(BsdfBounds, GrazingAndMaxFBoundsHoldAndTightenGlossyLobes) {
   // f |cos| over the wi with |cos wi| <= cos_max against max_f_cos_grazing, and f over all wi
   // against max_f, by random directions in that band, the sampler's, a dense ring at exactly

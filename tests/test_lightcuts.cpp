@@ -208,6 +208,7 @@ struct BoundsReport {
   size_t lambertian = 0, glossy = 0, omni_cones = 0;
   size_t off_mirror = 0;  // (glossy receiver, node) pairs bounded off the receiver's mirror direction
   size_t below_peak = 0;  // pairs bounded below every off-mirror band and the peak (grazing, f_max cos)
+  size_t half_vector = 0;  // pairs whose lobe the half-vector bands bounded below the off-mirror ones
   double worst = 0;       // largest true / bound seen
 };
 
@@ -255,6 +256,12 @@ BoundsReport check_bounds(const Scene& s) {
       if (mb.f_cos > 0.f && mb.f_cos < rb_unb.m &&
           std::all_of(rb_unb.m_off.begin(), rb_unb.m_off.end(), [&](float m) { return mb.f_cos < m; }))
         ++rep.below_peak;
+      if (!rb_unb.lambertian && mb.f_cos > 0.f) {
+        // Without the half-vector bands (lobe_h at the peak) the same pair's bound is larger.
+        ReceiverBounds no_half = rb_unb;
+        no_half.lobe_h.fill(kInfinity);
+        if (mb.f_cos < 0.9f * material_bound(no_half, t, i).f_cos) ++rep.half_vector;
+      }
       for (uint32_t j : below[i]) {
         const TreeLight& l = lights[j];
         Vec3 wi = kind == LightTreeKind::Directional ? l.p : normalize(l.p - x);
@@ -303,8 +310,9 @@ BoundsReport check_bounds(const Scene& s) {
               "largest true/bound %.4f; %.1f%% of geometric bounds finite\n",
               geo_checks, mat_checks, sum_checks, lambertian, glossy, worst,
               100.0 * double(finite) / double(t.node_count() * ((receivers.size() + 1) / 2)));
-  std::printf("[ bounds ] %zu receiver-node pairs used the off-mirror material bound, %zu the grazing or f_max cos one\n",
-              off_mirror, rep.below_peak);
+  std::printf("[ bounds ] %zu receiver-node pairs used the off-mirror material bound, %zu the grazing or f_max cos one, "
+              "%zu were tighter by the half vector\n",
+              off_mirror, rep.below_peak, rep.half_vector);
   return rep;
 }
 
@@ -318,6 +326,7 @@ TEST(LightcutsBounds, GeometricMaterialAndClusterBoundsAreNeverExceeded) {
   EXPECT_GT(r.worst, 0.5);        // the bounds are tight somewhere (leaves: exact)
   EXPECT_GT(r.omni_cones, 100u);  // glossy VPLs' half-space cones were exercised
   EXPECT_GT(r.off_mirror, 100u);  // and the receivers' off-mirror material bound
+  EXPECT_GT(r.half_vector, 100u);  // and their half-vector bands
 }
 
 TEST(LightcutsBounds, BoundsHoldOnARoughPlasticFloorAndAPrincipledBox) {
@@ -329,6 +338,7 @@ TEST(LightcutsBounds, BoundsHoldOnARoughPlasticFloorAndAPrincipledBox) {
   EXPECT_GT(r.worst, 0.5);
   EXPECT_GT(r.off_mirror, 100u);
   EXPECT_GT(r.below_peak, 100u);
+  EXPECT_GT(r.half_vector, 100u);
 }
 
 namespace {

@@ -167,9 +167,11 @@ TEST(MultidimensionalLightcuts, TwoPercentKeepsPixelsCloseWithFewerPairsThanSepa
     EXPECT_GT(a.within5, 0.65);
     EXPECT_GT(a.within10, 0.88);
     EXPECT_LT(a.median, 0.04);
-    // Glossy VPLs' spiky lobes keep MDLC's product cuts large: 1612 pairs per pixel against
-    // 8 x 329 for separate lightcuts (it was 1084 only while a fixed cap of 2000 cut them short).
-    EXPECT_LT(a.pairs_per_pixel, (which == 2 ? 0.7 : 0.5) * a.lc_per_pixel);
+    // Glossy VPLs' spiky lobes keep MDLC's product cuts large: 1656 pairs per pixel against
+    // 8 x 287 for separate lightcuts (it was 1084 only while a fixed cap of 2000 cut them short).
+    // Separate cuts bound a glossy receiver's lobe by its half vector (lightcut_bounds.h),
+    // which took them from 8 x 329 to 8 x 287; gather clusters bound it by its peak.
+    EXPECT_LT(a.pairs_per_pixel, (which == 2 ? 0.8 : 0.5) * a.lc_per_pixel);
   }
 }
 

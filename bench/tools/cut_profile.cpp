@@ -5,14 +5,19 @@
 //   manylight_cut_profile SCENE [VPLS=100000] [MAX_CUT=100000] [CLAMPING=0.05] [WIDTH=64] [HEIGHT=36]
 // VPLs: the benchmark's random walk (direct light as VPLs, seed 17). Directional clusters
 // "below" hold only directions under the horizon of a y-up scene (light travelling upward).
+// MANYLIGHT_CUT_TIGHTNESS=1 adds how loose the bounds are, by cluster kind and receiver
+// material: each final cluster's bound over the sum of its lights' own bounds (what clustering
+// loses) and that sum over their unshadowed kernel values (what the per-light bound loses).
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <string>
 #include <vector>
 
 #include "core/error.h"
 #include "io/loaders.h"
+#include "manylight/evaluate/lightcut_bounds.h"
 #include "manylight/evaluate/lightcuts.h"
 #include "manylight/generate/random_walk.h"
 #include "manylight/kernel/point_vpl.h"
@@ -57,6 +62,11 @@ int main(int argc, char** argv) {
     const LightTree& t = lc.tree();
     std::printf("%s\n\n", t.stats().to_string().c_str());
 
+    // Bound tightness by cluster kind (MANYLIGHT_CUT_TIGHTNESS=1): for every cluster in the final
+    // cuts, its bound, the sum of its lights' own bounds and the sum of their unshadowed values.
+    const bool tightness = std::getenv("MANYLIGHT_CUT_TIGHTNESS") != nullptr;
+    struct Tight { double bound = 0, leaf_bounds = 0, value = 0, count = 0; };
+    std::map<std::string, Tight> tight;
     std::map<std::string, Row> rows;
     std::vector<double> sizes;
     for (int y = 0; y < s.film.height; ++y)
@@ -76,6 +86,21 @@ int main(int argc, char** argv) {
           if (t.is_leaf(cr.node)) {
             row.leaves += 1;
             continue;
+          }
+          if (tightness) {
+            const ReceiverBounds rb = make_receiver_bounds(s, r, kernel);
+            const bool glossy = t.kind(cr.node) == LightTreeKind::Omni && t.has_mirror_cones() &&
+                                t.mirror_cone(cr.node).cos_half > -1.f;
+            const std::string key = std::string(to_string(t.kind(cr.node))) + (glossy ? " glossy" : "") + " <- " +
+                                    (r.si.bsdf->is_lambertian() ? std::string("lambertian") : r.si.bsdf->to_string().substr(0, 24));
+            Tight& tt = tight[key];
+            tt.count += 1;
+            tt.bound += cluster_bound(rb, t, cr.node);
+            for (uint32_t i = cr.node; i < t.subtree_end(cr.node); ++i) {
+              if (!t.is_leaf(i)) continue;
+              tt.leaf_bounds += cluster_bound(rb, t, i);
+              tt.value += kernel.eval_index(s, r, set, t.rep(i)).value.luminance();
+            }
           }
           switch (t.kind(cr.node)) {
             case LightTreeKind::Omni:
@@ -98,6 +123,13 @@ int main(int argc, char** argv) {
                   row.cut / n, row.leaves / n, row.omni_glossy / n, row.omni / n, row.oriented / n, row.directional / n,
                   row.below / n, row.rays / n);
       all.receivers += n, all.cut += row.cut;
+    }
+    if (tightness) {
+      std::printf("\n| clusters <- receivers | clusters | bound / sum of light bounds | sum of light bounds / "
+                  "unshadowed value |\n|---|---:|---:|---:|\n");
+      for (const auto& [key, tt] : tight)
+        std::printf("| %s | %.0f | %.2f | %.2f |\n", key.c_str(), tt.count, tt.bound / tt.leaf_bounds,
+                    tt.leaf_bounds / tt.value);
     }
     if (sizes.empty()) fail("no receiver in {}", argv[1]);
     std::sort(sizes.begin(), sizes.end());

@@ -75,6 +75,15 @@ class BSDF {
   virtual float max_lobe_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const {
     return max_f_cos_off_mirror(ctx, wo, angle);
   }
+  // Upper bound of the same lobe g(wo, wi) |cos wi| over the wi whose half vector
+  // normalize(wo + wi) is at least theta_h from the normal. Microfacet lobes are a function of
+  // that angle (through D): a receiver that bounds it over a node's directions stays tight where
+  // the angle off the mirror does not (toward grazing wo, a lobe that is 1 degree wide in theta_h
+  // spans tens of degrees off the mirror). Default: the lobe's peak, true for any theta_h.
+  virtual float max_lobe_f_cos_half_angle(const BSDFContext& ctx, const Vec3& wo, float theta_h) const {
+    (void)theta_h;
+    return max_lobe_f_cos_off_mirror(ctx, wo, 0.f);
+  }
   // Upper bound of f(wo, wi)*|cos(wi)| over the wi with |cos(wi)| <= cos_max: what a lobe
   // sends toward grazing directions (Lightcuts' bound for nodes nearly in the receiver's
   // tangent plane, such as lights on the same floor). Default: max_f_cos, true for any cos_max.

@@ -178,6 +178,12 @@ float cone_cos_of_box(const AABB& nb) {
   return m;
 }
 
+// The weight of a glossy node's mirror-cone angle against its size in the split metric. The
+// Modern Hall's uncapped cut at 10^5 lights (32x18 receivers) is 1066 / 1057 / 1058 / 1066 /
+// 1111 at weights 0.001 / 0.002 / 0.005 / 0.01 / 0.03, 1326 without the term and 1314 with
+// the cosine lobes' (1 - cos)^2.
+constexpr double kGlossyConeWeight = 0.003;
+
 // MirrorCone::cos_limit for a cone of mirror directions.
 std::array<float, kMirrorLevels> mirror_cos_limit(float cos_half) {
   std::array<float, kMirrorLevels> c;
@@ -257,6 +263,7 @@ struct LightTree::Builder {
     int bin = -1;
   };
   AxisSplit sweep(size_t begin, size_t end, int axis, float lo, float hi, bool with_direction, bool by_count) const {
+    const bool glossy = lights[begin].kind == LightTreeKind::Omni;
     struct Bin {
       AABB p, n;
       double w = 0;
@@ -267,7 +274,10 @@ struct LightTree::Builder {
       double s = diag2(b.p);
       if (with_direction) {
         double a = 1.0 - double(cone_cos_of_box(b.n));
-        s += double(c) * double(c) * a * a;
+        // Glossy lights' bounds fall with the angle off their mirror cone itself (bands of
+        // 4..70 degrees), a cosine lobe's with (1 - cos)^2: weigh 2 (1 - cos) ~ θ² for them
+        // (kGlossyConeWeight).
+        s += double(c) * double(c) * (glossy ? kGlossyConeWeight * 2.0 * a : a * a);
       }
       return w * s;
     };

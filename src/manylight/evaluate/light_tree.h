@@ -59,8 +59,10 @@ enum class LightTreeKind : uint8_t { Omni = 0, Oriented = 1, Directional = 2 };
 // Glossy VPLs (Omni Surface VPLs) send most of their light near the mirror direction of the
 // incident light; beyond each of these angles from it their lobe is bounded by the smaller
 // BSDF::max_f_cos_off_mirror (lightcut_bounds.h uses the largest angle a receiver is off by).
-inline constexpr int kMirrorLevels = 4;
-inline constexpr std::array<float, kMirrorLevels> kMirrorAngles = {0.105f, 0.209f, 0.436f, 0.873f};  // 6, 12, 25, 50 deg
+inline constexpr int kMirrorLevels = 8;
+inline constexpr std::array<float, kMirrorLevels> kMirrorAngles = {
+    4.f * kPi / 180.f,  8.f * kPi / 180.f,  12.f * kPi / 180.f, 17.f * kPi / 180.f,
+    25.f * kPi / 180.f, 35.f * kPi / 180.f, 50.f * kPi / 180.f, 70.f * kPi / 180.f};
 inline constexpr int kLightTreeKinds = 3;
 // An array of N floats, every entry v (bounds default to infinite, limits to "never").
 template <size_t N>

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
 #include "manylight/kernel/point_vpl.h"
 #include "manylight/kernel/vsl.h"
@@ -16,6 +17,21 @@ int widest_band(const std::array<float, N>& limits, float c) {
   for (int k = int(N) - 1; k >= 0; --k)
     if (c <= limits[size_t(k)]) return k;
   return -1;
+}
+
+// cos θ_k of the half-vector bands, falling with k.
+const std::array<float, kReceiverHalfBands> kReceiverHalfCos = [] {
+  std::array<float, kReceiverHalfBands> c{};
+  for (size_t k = 0; k < c.size(); ++k) {
+    const double u = double(k) / double(kReceiverHalfBands);
+    c[k] = float(std::cos(0.5 * 3.14159265358979323846 * u * u));
+  }
+  return c;
+}();
+float half_band_angle(int k) {
+  const double u = double(k) / double(kReceiverHalfBands);
+  // Rounded down a little so that the band's angle never exceeds what its cosine says.
+  return float(0.5 * 3.14159265358979323846 * u * u) * (1.f - 1e-6f);
 }
 
 const std::array<float, kReceiverMirrorBands> kReceiverMirrorCos = [] {
@@ -88,11 +104,33 @@ ReceiverBounds make_receiver_bounds(const Receiver& r, float g_bound, bool grazi
       const float off = bsdf.max_f_cos_off_mirror(r.ctx, r.wo, kReceiverMirrorAngles[size_t(k)]);
       rb.m_off[size_t(k)] = std::min(rb.m, std::max(0.f, off));
     }
+    rb.lambert = std::max(0.f, bsdf.max_lambert_part(r.ctx, r.wo));
+    rb.lobe_peak = std::max(0.f, bsdf.max_lobe_f_cos_off_mirror(r.ctx, r.wo, 0.f));
+    for (int k = 0; k < kReceiverMirrorBands; ++k)
+      rb.lobe_off[size_t(k)] =
+          std::min(rb.lobe_peak, std::max(0.f, bsdf.max_lobe_f_cos_off_mirror(r.ctx, r.wo, kReceiverMirrorAngles[size_t(k)])));
+    for (int k = 0; k < kReceiverHalfBands; ++k)
+      rb.lobe_h[size_t(k)] =
+          std::min(rb.lobe_peak, std::max(0.f, bsdf.max_lobe_f_cos_half_angle(r.ctx, r.wo, half_band_angle(k))));
+    if (!std::isfinite(rb.lambert) || !std::isfinite(rb.lobe_peak)) {
+      rb.lambert = 0.f;
+      rb.lobe_peak = kInfinity;
+      rb.lobe_off.fill(kInfinity);
+      rb.lobe_h.fill(kInfinity);
+    }
+    if (rb.lobe_h.back() < rb.lobe_peak) {
+      rb.wo_neg_frame = Frame::from_normal(-normalize(r.si.shading.to_world(r.wo)));
+      rb.cos_o = std::min(1.f, std::abs(r.wo.z) / length(r.wo));
+    } else {
+      rb.lobe_h.fill(kInfinity);
+    }
     // The mirror direction is the same about ns and -ns: no side to pick.
-    if (rb.m_off.back() < rb.m)
+    if (rb.m_off.back() < rb.m || rb.lobe_off.back() < rb.lobe_peak) {
       rb.mirror_frame = Frame::from_normal(normalize(r.si.shading.to_world(Vec3(-r.wo.x, -r.wo.y, r.wo.z))));
-    else
+    } else {
       rb.m_off.fill(kInfinity);
+      rb.lobe_off.fill(kInfinity);
+    }
     if (grazing_bounds) {
       const float f_max = bsdf.max_f(r.ctx, r.wo);
       rb.f_max = std::isfinite(f_max) ? std::max(0.f, f_max) : kInfinity;
@@ -154,12 +192,28 @@ MaterialBound material_bound(const ReceiverBounds& rb, const LightTree& tree, ui
   } else if (cmax > 0.f) {
     mb.f_cos = rb.m;
     mb.f_max = rb.f_max;
-    if (rb.m_off.back() < rb.m) {
+    float lobe = rb.lobe_peak;
+    if (rb.m_off.back() < rb.m || rb.lobe_off.back() < rb.lobe_peak) {
       // The largest band angle the node's directions all keep from the mirror direction.
       const float c = widen_cos(max_cos_to_box(rb.mirror_frame, lo, hi));
       const int k = widest_band(kReceiverMirrorCos, c);
-      if (k >= 0) mb.f_cos = std::min(mb.f_cos, rb.m_off[size_t(k)]);
+      if (k >= 0) {
+        mb.f_cos = std::min(mb.f_cos, rb.m_off[size_t(k)]);
+        lobe = rb.lobe_off[size_t(k)];
+      }
     }
+    if (rb.lobe_h.back() < rb.lobe_peak) {
+      // The largest cos θ_h toward the node: the largest numerator over the smallest
+      // denominator (each over the whole node, so conservative).
+      const float wo_wi = -widen_cos(max_cos_to_box(rb.wo_neg_frame, lo, hi));
+      const float den2 = 2.f + 2.f * wo_wi;
+      float ch = den2 > 0.f ? widen_cos((rb.cos_o + std::min(1.f, cmax)) / std::sqrt(den2)) : 1.f;
+      if (!(ch < 1.f)) ch = 1.f;  // (NaN too: the peak)
+      // The largest k with kReceiverHalfCos[k] >= ch (k = 0 always: cos 0 = 1 >= ch).
+      const auto it = std::upper_bound(kReceiverHalfCos.begin(), kReceiverHalfCos.end(), ch, std::greater<float>());
+      lobe = std::min(lobe, rb.lobe_h[size_t(it - kReceiverHalfCos.begin()) - 1]);
+    }
+    mb.f_cos = std::min(mb.f_cos, (rb.lambert * std::min(1.f, cmax) + lobe) * kBoundSlack);
     if (cmax < 0.5f) {  // (m_grazing is infinite where no grazing bound was computed)
       // A band 2^-(k+1) >= cmax: with cmax = frac 2^e, frac in [1/2, 1), k = -e - 1 gives
       // 2^e > cmax (the smallest such power unless cmax is one itself); cmax < 1/2: k >= 0.

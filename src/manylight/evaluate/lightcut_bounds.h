@@ -16,6 +16,12 @@
 //                 kReceiverMirrorAngles[k] (2..64 degrees) off the mirror direction of wo,
 //                 max_f_cos_off_mirror(wo, that angle) for the largest such k (the bound the
 //                 glossy VPLs use, by reciprocity on the receiver's side);
+//               - split: lambert max cos + lobe, the BSDF's Lambertian part scaled by the
+//                 cosine as a Lambertian receiver's, its lobe at the same band or its peak;
+//               - half vector: the lobe bounded by the smallest angle a half vector toward
+//                 the node keeps from the normal (32 bands; microfacet lobes are functions
+//                 of that angle, and near grazing wo it is much tighter than the angle off
+//                 the mirror);
 //               - grazing: when the node lies nearly in the tangent plane (max cos <= 1/2),
 //                 max_f_cos_grazing(wo, c) for the smallest power of two c >= max cos, and
 //                 max_f(wo) max cos (lights on the receiver's own floor are no longer bounded
@@ -71,6 +77,9 @@ inline constexpr float kBoundSlack = 1.f + 1e-4f;
 inline constexpr int kReceiverMirrorBands = 6;
 inline constexpr std::array<float, kReceiverMirrorBands> kReceiverMirrorAngles = {
     2.f * kPi / 180.f, 4.f * kPi / 180.f, 8.f * kPi / 180.f, 16.f * kPi / 180.f, 32.f * kPi / 180.f, 64.f * kPi / 180.f};
+// Half-vector angles θ_k = 90° (k / 32)², finest near the normal (a lobe of roughness 0.1 halves
+// by 4°): consecutive bands differ by at most ~1.3x in angle beyond the first few.
+inline constexpr int kReceiverHalfBands = 32;
 inline float widen_cos(float c) { return c <= -kCosSlack ? c : std::min(1.f, c + kCosSlack); }
 // cos(max(0, θ - β)) for cos θ = c and cos β = cos_half: the largest cosine between a
 // direction at angle θ from an axis and any direction of a cone of half-angle β around it
@@ -106,6 +115,20 @@ struct ReceiverBounds {
   // entry infinite: no off-mirror bound).
   Frame mirror_frame;
   std::array<float, kReceiverMirrorBands> m_off = array_filled<kReceiverMirrorBands>(kInfinity);
+  // The same split as glossy VPLs' (BSDF::max_lambert_part, max_lobe_f_cos_off_mirror):
+  // f |cos| <= lambert |cos| + lobe, the lobe at its peak (lobe_peak) or at least
+  // kReceiverMirrorAngles[k] off the mirror (lobe_off[k]), so that the diffuse part of a glossy
+  // receiver keeps its cosine toward the node. Infinite: no split.
+  float lambert = 0.f, lobe_peak = kInfinity;
+  std::array<float, kReceiverMirrorBands> lobe_off = array_filled<kReceiverMirrorBands>(kInfinity);
+  // The lobe by its half vector's angle (BSDF::max_lobe_f_cos_half_angle): lobe_h[k] where
+  // every half vector toward the node is at least kReceiverHalfAngles[k] from the normal, from
+  // cos θ_h = (cos_o + cos_i) / sqrt(2 + 2 wo·wi) with cos_i at most max cos toward the node
+  // and wo·wi at least -max cos to -wo (wo_neg_frame). Infinite: none (no lobe bound is finer
+  // than its peak).
+  std::array<float, kReceiverHalfBands> lobe_h = array_filled<kReceiverHalfBands>(kInfinity);
+  Frame wo_neg_frame;
+  float cos_o = 0.f;
   // Non-Lambertian reflect-only receivers: max_f_cos_grazing(wo, 2^-(k+1)) in m_grazing[k],
   // for nodes whose every direction has cos <= 2^-(k+1) (material_bound; infinite: none).
   static constexpr int kGrazingBands = 8;

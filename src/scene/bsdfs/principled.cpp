@@ -135,6 +135,9 @@ class Principled final : public BSDF {
   float max_lobe_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const override {
     return wo.z > 0.f ? specular_f_cos(ctx, wo, 0.5f * angle, 1.f) : 0.f;
   }
+  float max_lobe_f_cos_half_angle(const BSDFContext& ctx, const Vec3& wo, float theta_h) const override {
+    return wo.z > 0.f ? specular_f_cos(ctx, wo, theta_h, 1.f) : 0.f;
+  }
   // The specular lobe's f cos_i bound for h at least theta_h from the normal and G1(wi) <= g1_wi.
   float specular_f_cos(const BSDFContext& ctx, const Vec3& wo, float theta_h, float g1_wi) const {
     // The joint bound, or F <= (1 - m) + m max(1, b_max) where that is smaller (grazing wo: F -> 1).

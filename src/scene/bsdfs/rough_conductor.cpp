@@ -64,6 +64,11 @@ class RoughConductor final : public BSDF {
     return spec_->eval(ctx.uv).max_component() * distr_.max_D_beyond(0.5f * angle) * distr_.G1(wo, Vec3(0, 0, 1)) /
            (4.f * wo.z);
   }
+  // The same with D bounded beyond theta_h itself (max_f_cos_off_mirror is this at angle / 2,
+  // since a direction `angle` off the mirror has its half vector at least angle / 2 off n).
+  float max_lobe_f_cos_half_angle(const BSDFContext& ctx, const Vec3& wo, float theta_h) const override {
+    return max_f_cos_off_mirror(ctx, wo, 2.f * theta_h);
+  }
   // F <= 1 and the lobe's bounds (Microfacet::lobe_f_cos_bound): conservative.
   float max_f_cos_grazing(const BSDFContext& ctx, const Vec3& wo, float cos_max) const override {
     if (cos_max >= 1.f) return max_f_cos(ctx, wo);

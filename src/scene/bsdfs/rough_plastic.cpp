@@ -122,6 +122,10 @@ class RoughPlastic final : public BSDF {
   float max_lobe_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const override {
     return wo.z > 0.f ? glossy_f_cos(ctx, wo, 0.5f * angle, 1.f) : 0.f;
   }
+  // The glossy part with h beyond theta_h.
+  float max_lobe_f_cos_half_angle(const BSDFContext& ctx, const Vec3& wo, float theta_h) const override {
+    return wo.z > 0.f ? glossy_f_cos(ctx, wo, theta_h, 1.f) : 0.f;
+  }
   // The glossy part with h beyond grazing_half_angle and G1(wi) <= max_G1_below(cos_max), the
   // diffuse part with T(cos_i) <= 1 and cos_i <= cos_max: conservative.
   float max_f_cos_grazing(const BSDFContext& ctx, const Vec3& wo, float cos_max) const override {

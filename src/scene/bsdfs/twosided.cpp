@@ -53,6 +53,9 @@ class TwoSided final : public BSDF {
   float max_lobe_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const override {
     return inner_->max_lobe_f_cos_off_mirror(ctx, front(wo), angle);
   }
+  float max_lobe_f_cos_half_angle(const BSDFContext& ctx, const Vec3& wo, float theta_h) const override {
+    return inner_->max_lobe_f_cos_half_angle(ctx, front(wo), theta_h);
+  }
   float max_f_cos_grazing(const BSDFContext& ctx, const Vec3& wo, float cos_max) const override {
     return inner_->max_f_cos_grazing(ctx, front(wo), cos_max);
   }
