@@ -4,7 +4,9 @@
 
 #include <sys/wait.h>
 
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -225,6 +227,54 @@ TEST(Cli, SingularityOptionSelectsTheMethod) {
   Result bad = run("render --method ir --vpls 50 --singularity sometimes --width 8 --height 8 -o " + (d / "o.exr").string());
   EXPECT_NE(bad.code, 0);
   EXPECT_NE(bad.output.find("sometimes"), std::string::npos) << bad.output;
+}
+
+namespace {
+
+// The number after "key": in a stats JSON file (NaN when absent).
+double json_number(const fs::path& file, const std::string& key) {
+  std::ifstream in(file);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str(), quoted = "\"" + key + "\":";
+  const size_t at = text.find(quoted);
+  return at == std::string::npos ? NAN : std::strtod(text.c_str() + at + quoted.size(), nullptr);
+}
+
+}  // namespace
+
+TEST(Cli, ThresholdAndMaxCutReachTheCutMethods) {
+  fs::path d = temp_dir("cut-options");
+  const fs::path js = d / "s.json";
+  auto render = [&](const std::string& method_and_options) {
+    return run("render --method " + method_and_options + " --vpls 400 --width 24 --height 24 --spp 2 -q -o " +
+               (d / "o.exr").string() + " --stats-json " + js.string());
+  };
+  Result r = render("lightcuts --threshold 0");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const double exact_cut = json_number(js, "avg_cut_size");
+  r = render("lightcuts --threshold 0 --max-cut 20");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(json_number(js, "max_cut_size"), 20.0);
+  r = render("lightcuts --threshold 0.2");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_LT(json_number(js, "avg_cut_size"), 0.5 * exact_cut);
+  r = render("stochastic-lightcuts --max-cut 8");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(json_number(js, "max_cut_size"), 8.0);
+  r = render("mdlc --threshold 0 --max-cut 50");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_LE(json_number(js, "avg_pairs_per_pixel"), 50.0);
+  // Stochastic Lightcuts has no threshold; two names for its cut size are an error.
+  r = render("stochastic-lightcuts --threshold 0.05");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.output.find("--threshold"), std::string::npos) << r.output;
+  r = render("stochastic-lightcuts --max-cut 8 -p cut_size=4");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.output.find("not both"), std::string::npos) << r.output;
+  r = render("lightcuts --max-cut 0");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.output.find("max_cut"), std::string::npos) << r.output;
 }
 
 TEST(Cli, RendersEveryMitsubaSceneTiny) {

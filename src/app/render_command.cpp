@@ -35,6 +35,12 @@ void add_render_options(CLI::App& app, RenderArgs& a) {
   app.add_option("--passes", a.passes, "many-light methods: independent VPL sets, averaged (= -p passes=K)");
   app.add_option("--singularity", a.singularity,
                  "many-light methods: clamp|compensate|screen-space|local|vsl (= -p singularity=...)");
+  app.add_option("--threshold", a.threshold,
+                 "lightcuts, mdlc: refine until every cluster's error bound is below this fraction of the total "
+                 "(= -p threshold=T; default 0.02)");
+  app.add_option("--max-cut", a.max_cut,
+                 "lightcuts, mdlc, stochastic-lightcuts: the largest cut (= -p max_cut=N; lightcuts 1000, mdlc 1000 "
+                 "per receiver sample, stochastic-lightcuts 32)");
   app.add_option("--time-limit", a.time_limit, "keep adding passes until this many seconds are spent (equal-time)")
       ->check(CLI::PositiveNumber);
   app.add_option("--stats-json", a.stats_json, "write the timings and counts as JSON");
@@ -128,6 +134,8 @@ int run_render(const RenderArgs& a) {
   if (!a.clamp.empty()) params.set("clamp", a.clamp, "--clamp");
   if (!a.passes.empty()) params.set("passes", a.passes, "--passes");
   if (!a.singularity.empty()) params.set("singularity", a.singularity, "--singularity");
+  if (!a.threshold.empty()) params.set("threshold", a.threshold, "--threshold");
+  if (!a.max_cut.empty()) params.set("max_cut", a.max_cut, "--max-cut");
   for (const auto& p : a.params) {
     auto [k, v] = split_define(p, "-p");
     params.set(k, v, "-p");
@@ -135,7 +143,7 @@ int run_render(const RenderArgs& a) {
   std::unique_ptr<Integrator> integrator = create_integrator(method, params);
   for (const auto& name : params.unused()) {
     if (params.origin(name).rfind("-", 0) == 0)  // given on the command line
-      fail("method '{}' has no parameter '{}'", method, name);
+      fail("{}: method '{}' has no parameter '{}'", params.origin(name), method, name);
     scene.warnings.add("{}: parameter '{}' is not used by method '{}'", params.origin(name), name, method);
   }
 

@@ -19,6 +19,7 @@ struct RenderArgs {
   std::vector<std::string> defines;  // -D name=value
   std::vector<std::string> params;   // -p name=value, method parameters
   std::string vpls, clamp, passes, singularity;  // shorthands for -p vpls=... clamp=... passes=... singularity=...
+  std::string threshold, max_cut;                // and for -p threshold=... max_cut=... (cut-based methods)
   std::string stats_json, reference;
   bool quiet = false, verbose = false;
   float exposure = 0;

@@ -77,7 +77,11 @@ std::unique_ptr<VPLEvaluator> make_evaluator(const ParamSet& p, const char* def)
   }
   if (name == "stochastic") {
     StochasticLightcutsOptions o;
-    o.cut_size = p.get_int("cut_size", o.cut_size);
+    // max_cut (what --max-cut sets for every cut-based method) is the same thing by another name.
+    if (p.has("max_cut") && p.has("cut_size"))
+      fail("stochastic lightcuts: give 'cut_size' ({}) or 'max_cut' ({}), not both", p.origin("cut_size"),
+           p.origin("max_cut"));
+    o.cut_size = p.get_int(p.has("max_cut") ? "max_cut" : "cut_size", o.cut_size);
     return std::make_unique<StochasticLightcutsEvaluator>(o);
   }
   fail("{}: parameter 'evaluator' must be 'brute', 'lightcuts', 'stochastic', 'mrcs', 'lightslice' or "
