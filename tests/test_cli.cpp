@@ -259,6 +259,9 @@ TEST(Cli, ThresholdAndMaxCutReachTheCutMethods) {
   r = render("lightcuts --threshold 0.2");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_LT(json_number(js, "avg_cut_size"), 0.5 * exact_cut);
+  // Two receiver samples per pixel (a few pixels of the box's outside have none).
+  EXPECT_GT(json_number(js, "shadow_rays_per_pixel"), 1.5 * json_number(js, "shadow_rays_per_receiver"));
+  EXPECT_LE(json_number(js, "shadow_rays_per_pixel"), 2.0 * json_number(js, "shadow_rays_per_receiver") + 1e-9);
   r = render("stochastic-lightcuts --max-cut 8");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_EQ(json_number(js, "max_cut_size"), 8.0);

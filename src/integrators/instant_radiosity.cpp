@@ -247,6 +247,7 @@ void InstantRadiosity::render_pass(const Scene& scene, const RenderOptions& opt,
   }
 
   Timer t_shade;
+  pixel_passes_ += uint64_t(film.width()) * uint64_t(film.height());
   if (matrix_evaluator_) {
     render_pass_matrix(scene, opt, pass, set, first_sample, spp, film, stats, progress);
   } else if (local_comp_.active()) {
@@ -265,6 +266,8 @@ void InstantRadiosity::render_pass(const Scene& scene, const RenderOptions& opt,
   // cut-based evaluators, the cut sizes (§6.2).
   if (p.receivers > 0) {
     stats.values["shadow_rays_per_receiver"] = double(p.shadow_rays) / double(p.receivers);
+    // Per pixel and pass: all of a pixel's receiver samples (--spp) together.
+    stats.values["shadow_rays_per_pixel"] = double(p.shadow_rays) / double(pixel_passes_);
     if (p.cut_size > 0) {
       stats.values["avg_cut_size"] = double(p.cut_size) / double(p.receivers);
       stats.values["max_cut_size"] = double(p.max_cut_size);

@@ -107,6 +107,7 @@ class InstantRadiosity final : public Integrator {
   LocalCompensation local_comp_;  // singularity=screen-space|local (ir_local_compensation.h)
   // The evaluator's figures over all passes so far (shadow_rays: the evaluator's own).
   ShadeCounts pass_sum_;
+  uint64_t pixel_passes_ = 0;  // film pixels times passes rendered (shadow_rays_per_pixel)
   int reconstruction_ = 0;  // spacing of the reconstruction-cut samples; 0: off
   uint64_t rc_samples_ = 0, rc_pixels_ = 0;
 };
