@@ -122,7 +122,11 @@ int run_render(const RenderArgs& a) {
   stats.add_seconds("bvh", t_build.seconds());
 
   // The method and its parameters: the scene's <integrator> unless the command line says otherwise.
-  std::string scene_method = method_for_scene_integrator(scene.integrator.type, scene.warnings);
+  // (Its warnings only matter when the scene's integrator is what renders.)
+  Warnings mapping;
+  std::string scene_method = method_for_scene_integrator(scene.integrator.type, mapping);
+  if (a.method.empty() || a.method == scene_method)
+    for (const auto& w : mapping.list()) scene.warnings.add("{}", w);
   std::string method = a.method.empty() ? scene_method : a.method;
   ParamSet params;
   if (method == scene_method) {

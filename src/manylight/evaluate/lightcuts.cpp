@@ -41,9 +41,11 @@ namespace {
 struct CutEntry {
   float bound;
   uint32_t node;
+  uint32_t right;       // its right child (the left is node + 1): refining reads no node data
   RGB estimate;         // the representative's visible value times w_C / w_rep
   RGB rep_value;        // the representative's visible value (children sharing it reuse it)
   float rep_unbounded;  // luminance of its unbounded value, for the bounding statistics
+  float lum, unb;       // what `add` added for the entry (taken off again when it is refined)
   int8_t rep_visibility;
   int8_t hint;  // what the VisibilityHint said of the node (-1 without one)
 };
@@ -143,8 +145,9 @@ RGB LightcutsEvaluator::shade_cut(const Scene& scene, const Receiver& r, const V
     }
     const float w_rep = tree_.rep_weight(node);
     const float scale = w_rep > 0.f ? tree_.weight(node) / w_rep : 0.f;
-    CutEntry e{bound, node, value * scale, value, unb, vis, int8_t(h)};
-    add(e.estimate, value.luminance() * scale, unb * scale, 1.0);
+    CutEntry e{bound, node, tree_.right(node), value * scale, value, unb, value.luminance() * scale, unb * scale,
+               vis, int8_t(h)};
+    add(e.estimate, e.lum, e.unb, 1.0);
     heap.push_back(HeapKey{bound, uint32_t(entries.size())});
     entries.push_back(e);
     std::push_heap(heap.begin(), heap.end());
@@ -159,13 +162,19 @@ RGB LightcutsEvaluator::shade_cut(const Scene& scene, const Receiver& r, const V
     std::pop_heap(heap.begin(), heap.end());
     const CutEntry e = entries[heap.back().slot];
     heap.pop_back();
-    const float w_rep = tree_.rep_weight(e.node);
-    const float scale = w_rep > 0.f ? tree_.weight(e.node) / w_rep : 0.f;
-    add(e.estimate, e.rep_value.luminance() * scale, e.rep_unbounded * scale, -1.0);
+    // The node likely refined next is the new front: start loading its children now, so that
+    // their cache misses overlap this refinement's work (the parent's own record is never
+    // read again: the entry keeps what refining needs).
+    if (!heap.empty()) {
+      const CutEntry& next = entries[heap.front().slot];
+      tree_.prefetch(next.node + 1);
+      tree_.prefetch(next.right);
+    }
+    add(e.estimate, e.lum, e.unb, -1.0);
     --cut;
     // The two children and their representatives' kernel data are cache misses at 10^6
     // lights: issue each pair of loads together instead of one after another.
-    const uint32_t l = tree_.left(e.node), rt = tree_.right(e.node);
+    const uint32_t l = e.node + 1, rt = e.right;
     tree_.prefetch(l);
     tree_.prefetch(rt);
     kernel.prefetch(vpls, tree_.rep(l));
