@@ -7,11 +7,13 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <functional>
 #include <cmath>
 
 #include "core/rng.h"
 #include "integrators/instant_radiosity.h"
 #include "lightcuts_test_util.h"
+#include "manylight/evaluate/gather_tree.h"
 #include "manylight/evaluate/lightcuts.h"
 #include "manylight/evaluate/multidimensional_lightcuts.h"
 #include "manylight/kernel/point_vpl.h"
@@ -167,12 +169,140 @@ TEST(MultidimensionalLightcuts, TwoPercentKeepsPixelsCloseWithFewerPairsThanSepa
     EXPECT_GT(a.within5, 0.65);
     EXPECT_GT(a.within10, 0.88);
     EXPECT_LT(a.median, 0.04);
-    // Glossy VPLs' spiky lobes keep MDLC's product cuts large: 1656 pairs per pixel against
-    // 8 x 287 for separate lightcuts (it was 1084 only while a fixed cap of 2000 cut them short).
-    // Separate cuts bound a glossy receiver's lobe by its half vector (lightcut_bounds.h),
-    // which took them from 8 x 329 to 8 x 287; gather clusters bound it by its peak.
-    EXPECT_LT(a.pairs_per_pixel, (which == 2 ? 0.8 : 0.5) * a.lc_per_pixel);
+    // The glossy floor: 747 pairs per pixel against 8 x 287 for separate lightcuts, since
+    // gather clusters bound a glossy receiver's lobe by its half vector as separate cuts do
+    // (1656 when they bounded it by its peak).
+    EXPECT_LT(a.pairs_per_pixel, 0.5 * a.lc_per_pixel);
   }
+}
+
+TEST(MultidimensionalLightcuts, PairBoundsCoverTheUnshadowedPixel) {
+  // Every final cut partitions a pixel's (sample, VPL) pairs: its pair bounds plus its exact
+  // pairs' values, both without visibility, hold the pixel's unshadowed sum, and its bounds
+  // hold the estimate's error. Glossy receivers (rough-plastic floor, principled box) seen
+  // through a thin lens, so that a gather cluster's wo spread and half-vector bands are used;
+  // cuts from coarse (a few pairs) to the 2% default.
+  Scene s = mixed_scene(12, true);
+  s.camera.aperture_radius = 0.1f;
+  s.camera.focus_distance = 3.f;
+  VPLSet vpls = make_vpls(s, 2000, 5);
+  size_t tight = 0, pixels = 0;
+  double worst = 0;
+  for (float g_bound : {kInfinity, 20.f}) {
+    PointVPLKernel kernel(g_bound, kInfinity);
+    kernel.prepare(s, vpls);
+    const auto px = pixel_samples(s, 8, 6);
+    for (int max_cut : {2, 8, 32, 0}) {
+      MDLCOptions o;
+      o.max_cut = max_cut;
+      MultidimensionalLightcuts m(o);
+      m.prepare(s, vpls);
+      for (const auto& samples : px) {
+        if (samples.empty()) continue;
+        MDLCCounts c;
+        m.shade_pixel(s, samples, vpls, kernel, c);
+        double unshadowed = 0;
+        for (const GatherSample& g : samples)
+          for (size_t j = 0; j < vpls.size(); ++j)
+            unshadowed += (g.weight * kernel.eval_index(s, g.r, vpls, j).value).luminance();
+        const double covered = c.error_bound + c.exact_unshadowed;
+        EXPECT_LE(unshadowed, covered * (1 + 1e-4) + 1e-9) << "max_cut " << max_cut << " b " << g_bound;
+        ++pixels;
+        if (max_cut == 0) worst = std::max(worst, unshadowed / covered);
+        // Bounds within 4x of the truth: a bound too small by that would fail here.
+        if (max_cut == 0 && unshadowed > 0.25 * covered) ++tight;
+      }
+    }
+  }
+  std::printf("[mdlc bounds] %zu pixel cuts; at 2%%, %zu with bounds within 4x of the unshadowed sum, largest "
+              "unshadowed / bounds %.3f\n",
+              pixels, tight, worst);
+  EXPECT_GT(pixels, 400u);
+  EXPECT_GT(tight, 30u);
+}
+
+TEST(MultidimensionalLightcuts, EveryPairBoundHoldsItsTrueSum) {
+  // For every (gather node, light node) pair: the sum over its samples and lights of what
+  // they send with visibility 1, and its representatives' estimate, lie below pair_bound.
+  // Glossy receivers (rough-plastic floor, principled box) through a wide thin lens, in gather
+  // sets of 3x3 pixels and of single points seen from two directions far apart, so that the
+  // half-vector bands of glossy gather clusters and their wo cones are exercised (a cone left
+  // at its axis fails ~10^4 checks).
+  Scene s = mixed_scene(10, true);
+  s.camera.aperture_radius = 0.6f;  // wide: a pixel's samples see it from ~20 degrees apart
+  s.camera.focus_distance = 2.f;
+  VPLSet vpls = make_vpls(s, 300, 7);
+  LightTree tree;
+  tree.build(s, vpls, 3);
+  size_t checks = 0, glossy_checks = 0;
+  double worst_glossy = 0;
+  for (float g_bound : {kInfinity, 20.f}) {
+    PointVPLKernel kernel(g_bound, kInfinity);
+    kernel.prepare(s, vpls);
+    // Gather sets of 3x3 pixels' samples: wo spread over ~10 degrees (and the lens).
+    const auto px = pixel_samples(s, 4, 8);
+    std::vector<std::vector<GatherSample>> sets;
+    for (int by = 0; by + 3 <= s.film.height; by += 3)
+      for (int bx = 0; bx + 3 <= s.film.width; bx += 3) {
+        sets.emplace_back();
+        for (int y = by; y < by + 3; ++y)
+          for (int x = bx; x < bx + 3; ++x)
+            for (const GatherSample& g : px[size_t(y) * size_t(s.film.width) + size_t(x)]) sets.back().push_back(g);
+      }
+    // And sets of one point seen from two directions 100 degrees apart (glossy surfaces only):
+    // the wo cone matters most there.
+    for (const auto& pixel : px)
+      for (const GatherSample& g : pixel) {
+        if (g.r.si.bsdf->is_lambertian() || sets.size() > 400) continue;
+        sets.emplace_back();
+        for (float sign : {1.f, -1.f}) {
+          Receiver r{g.r.si, Vec3(sign * std::sin(0.873f), 0.f, std::cos(0.873f)), g.r.ctx};
+          prepare_receiver(r);
+          sets.back().push_back(GatherSample{r, RGB(0.5f)});
+        }
+      }
+    for (const auto& samples : sets) {
+      GatherTree gt;
+      for (uint32_t i = 0; i < samples.size(); ++i)
+        if (GatherPoint p = make_gather_point(samples[i], i, kernel); p.a > 0.f) gt.pts.push_back(p);
+      if (gt.pts.size() < 2) continue;
+      gt.build(5);
+      // Unshadowed entries, per gather point and VPL, and each gather node's members.
+      std::vector<std::vector<double>> m(gt.pts.size(), std::vector<double>(vpls.size()));
+      for (size_t i = 0; i < gt.pts.size(); ++i)
+        for (size_t j = 0; j < vpls.size(); ++j)
+          m[i][j] = (samples[gt.pts[i].sample].weight * kernel.eval_index(s, samples[gt.pts[i].sample].r, vpls, j).value)
+                        .luminance();
+      std::vector<std::vector<uint32_t>> members(gt.nodes.size());
+      std::function<void(uint32_t, uint32_t)> collect = [&](uint32_t n, uint32_t into) {
+        if (gt.nodes[n].leaf()) return members[into].push_back(gt.nodes[n].rep);
+        collect(gt.nodes[n].left, into), collect(gt.nodes[n].right, into);
+      };
+      for (uint32_t n = 0; n < gt.nodes.size(); ++n) collect(n, n);
+      for (uint32_t g = 0; g < gt.nodes.size(); ++g)
+        for (uint32_t c = 0; c < tree.node_count(); ++c) {
+          double truth = 0;
+          for (uint32_t i : members[g])
+            for (uint32_t l = c; l < tree.subtree_end(c); ++l)
+              if (tree.is_leaf(l)) truth += m[i][tree.rep(l)];
+          const GatherNode& gn = gt.nodes[g];
+          const double w_c = tree.light_weight(tree.rep(c)), a_g = gt.pts[gn.rep].a;
+          const double estimate = w_c > 0 && a_g > 0 ? m[gn.rep][tree.rep(c)] * (tree.weight(c) / w_c) * (gn.strength / a_g) : 0.0;
+          const double bound = pair_bound(gn, tree, c, g_bound, nullptr);
+          EXPECT_LE(truth, bound * (1 + 1e-4) + 1e-9) << "gather node " << g << " light node " << c;
+          EXPECT_LE(estimate, bound * (1 + 1e-4) + 1e-9) << "gather node " << g << " light node " << c;
+          ++checks;
+          if (!gn.all_lambertian && gn.wo_cos_half <= 1.f && bound > 0) {
+            ++glossy_checks;
+            worst_glossy = std::max(worst_glossy, truth / bound);
+          }
+        }
+    }
+  }
+  std::printf("[mdlc bounds] %zu pair checks, %zu with glossy gather clusters (largest truth / bound %.3f)\n", checks,
+              glossy_checks, worst_glossy);
+  EXPECT_GT(glossy_checks, 20000u);
+  EXPECT_GT(worst_glossy, 0.5) << "glossy gather bounds are tight somewhere";
 }
 
 TEST(MultidimensionalLightcuts, MethodRowMatchesInstantRadiosityBruteForceWithThinLens) {

@@ -166,6 +166,15 @@ float kernel_g_bound(const VPLKernel& kernel) {
   return kInfinity;
 }
 
+size_t receiver_half_band(float cos_o, float cos_i_max, float wo_wi_min) {
+  const float den2 = 2.f + 2.f * wo_wi_min;
+  float ch = den2 > 0.f ? widen_cos((std::min(1.f, cos_o) + std::min(1.f, cos_i_max)) / std::sqrt(den2)) : 1.f;
+  if (!(ch < 1.f)) return 0;  // (NaN too: the peak)
+  // The largest k with kReceiverHalfCos[k] >= ch (k = 0 always: cos 0 = 1 >= ch).
+  const auto it = std::upper_bound(kReceiverHalfCos.begin(), kReceiverHalfCos.end(), ch, std::greater<float>());
+  return size_t(it - kReceiverHalfCos.begin()) - 1;
+}
+
 MaterialBound material_bound(const ReceiverBounds& rb, const LightTree& tree, uint32_t node) {
   MaterialBound mb;
   if (!(rb.m > 0.f)) return MaterialBound{0.f, 0.f};
@@ -206,12 +215,7 @@ MaterialBound material_bound(const ReceiverBounds& rb, const LightTree& tree, ui
       // The largest cos θ_h toward the node: the largest numerator over the smallest
       // denominator (each over the whole node, so conservative).
       const float wo_wi = -widen_cos(max_cos_to_box(rb.wo_neg_frame, lo, hi));
-      const float den2 = 2.f + 2.f * wo_wi;
-      float ch = den2 > 0.f ? widen_cos((rb.cos_o + std::min(1.f, cmax)) / std::sqrt(den2)) : 1.f;
-      if (!(ch < 1.f)) ch = 1.f;  // (NaN too: the peak)
-      // The largest k with kReceiverHalfCos[k] >= ch (k = 0 always: cos 0 = 1 >= ch).
-      const auto it = std::upper_bound(kReceiverHalfCos.begin(), kReceiverHalfCos.end(), ch, std::greater<float>());
-      lobe = std::min(lobe, rb.lobe_h[size_t(it - kReceiverHalfCos.begin()) - 1]);
+      lobe = std::min(lobe, rb.lobe_h[receiver_half_band(rb.cos_o, cmax, wo_wi)]);
     }
     mb.f_cos = std::min(mb.f_cos, (rb.lambert * std::min(1.f, cmax) + lobe) * kBoundSlack);
     if (cmax < 0.5f) {  // (m_grazing is infinite where no grazing bound was computed)

@@ -122,7 +122,7 @@ struct ReceiverBounds {
   float lambert = 0.f, lobe_peak = kInfinity;
   std::array<float, kReceiverMirrorBands> lobe_off = array_filled<kReceiverMirrorBands>(kInfinity);
   // The lobe by its half vector's angle (BSDF::max_lobe_f_cos_half_angle): lobe_h[k] where
-  // every half vector toward the node is at least kReceiverHalfAngles[k] from the normal, from
+  // every half vector toward the node is at least θ_k (kReceiverHalfBands) from the normal, from
   // cos θ_h = (cos_o + cos_i) / sqrt(2 + 2 wo·wi) with cos_i at most max cos toward the node
   // and wo·wi at least -max cos to -wo (wo_neg_frame). Infinite: none (no lobe bound is finer
   // than its peak).
@@ -161,6 +161,11 @@ struct MaterialBound {
   float f_max = kInfinity;   // >= f itself (finite for Lambertian receivers only)
 };
 MaterialBound material_bound(const ReceiverBounds& rb, const LightTree& tree, uint32_t node);
+// The half-vector band (ReceiverBounds::lobe_h) for directions wi with cos wi <= cos_i_max and
+// wo·wi >= wo_wi_min, seen from wo with cos wo = cos_o: every half vector normalize(wo + wi)
+// is then at least that band's θ_k (kReceiverHalfBands) from the normal, since
+// cos θ_h = (cos_o + cos_i) / sqrt(2 + 2 wo·wi).
+size_t receiver_half_band(float cos_o, float cos_i_max, float wo_wi_min);
 // G of the file comment. min_d2 > 0 replaces distances below sqrt(min_d2) (importance only).
 // `spheres`: use the node's radii (virtual spherical lights).
 // cos_out, when given, receives the emission cosine bound toward x (1 for directional nodes

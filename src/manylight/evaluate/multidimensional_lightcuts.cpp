@@ -3,11 +3,13 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 
 #include "core/error.h"
 #include "core/rng.h"
+#include "manylight/evaluate/gather_tree.h"
 #include "manylight/evaluate/lightcut_bounds.h"
 #include "manylight/evaluate/lightcuts.h"
 
@@ -15,164 +17,12 @@ namespace ml {
 
 namespace {
 
-constexpr uint32_t kNoNode = ~0u;
-
-// What the bounds need of one receiver sample.
-struct GatherPoint {
-  Vec3 x, n;        // position; shading normal on wo's side
-  float a = 0;      // strength maxcomp(w) m
-  bool lambertian = false, transmits = false;
-  uint32_t max_vpl_depth = 0;
-  uint32_t sample = 0;  // index into the pixel's samples
-};
-
-struct GatherNode {
-  Vec3 lo, hi, axis;
-  float cos_half = 1.f;
-  float strength = 0;  // A: sum of a_i
-  uint32_t rep = 0;    // index into the GatherPoint array
-  uint32_t left = kNoNode, right = kNoNode;
-  bool all_lambertian = true, any_transmits = false;
-  uint32_t max_vpl_depth = 0;
-  bool leaf() const { return left == kNoNode; }
-};
-
-class GatherTree {
- public:
-  std::vector<GatherPoint> pts;
-  std::vector<GatherNode> nodes;
-
-  void build(uint64_t seed) {
-    nodes.clear();
-    order_.resize(pts.size());
-    for (uint32_t i = 0; i < pts.size(); ++i) order_[i] = i;
-    AABB box;
-    for (const GatherPoint& p : pts) box.expand(p.x);
-    c_ = length(box.hi - box.lo);
-    seed_ = seed;
-    node(0, uint32_t(pts.size()));
-  }
-
- private:
-  std::vector<uint32_t> order_;
-  float c_ = 0;
-  uint64_t seed_ = 0;
-
-  uint32_t node(uint32_t begin, uint32_t end) {
-    const uint32_t id = uint32_t(nodes.size());
-    nodes.emplace_back();
-    if (end - begin == 1) {
-      const GatherPoint& p = pts[order_[begin]];
-      GatherNode& g = nodes[id];
-      g.lo = g.hi = p.x;
-      g.axis = p.n;
-      g.cos_half = 1.f;
-      g.strength = p.a;
-      g.rep = order_[begin];
-      g.all_lambertian = p.lambertian;
-      g.any_transmits = p.transmits;
-      g.max_vpl_depth = p.max_vpl_depth;
-      return id;
-    }
-    // Split at the median of the largest axis of the 6D key (position, c normal).
-    float ext[6];
-    for (int k = 0; k < 6; ++k) {
-      float lo = kInfinity, hi = -kInfinity;
-      for (uint32_t i = begin; i < end; ++i) {
-        const GatherPoint& p = pts[order_[i]];
-        float v = k < 3 ? p.x[k] : c_ * p.n[k - 3];
-        lo = std::min(lo, v);
-        hi = std::max(hi, v);
-      }
-      ext[k] = hi - lo;
-    }
-    const int axis = int(std::max_element(ext, ext + 6) - ext);
-    const uint32_t mid = begin + (end - begin) / 2;
-    auto coord = [&](uint32_t i) { return axis < 3 ? pts[i].x[axis] : pts[i].n[axis - 3]; };
-    std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
-                     [&](uint32_t a, uint32_t b) { return coord(a) < coord(b) || (coord(a) == coord(b) && a < b); });
-    const uint32_t l = node(begin, mid), r = node(mid, end);
-    GatherNode& g = nodes[id];
-    const GatherNode &gl = nodes[l], &gr = nodes[r];
-    g.left = l;
-    g.right = r;
-    g.lo = vmin(gl.lo, gr.lo);
-    g.hi = vmax(gl.hi, gr.hi);
-    g.strength = gl.strength + gr.strength;
-    g.all_lambertian = gl.all_lambertian && gr.all_lambertian;
-    g.any_transmits = gl.any_transmits || gr.any_transmits;
-    g.max_vpl_depth = std::max(gl.max_vpl_depth, gr.max_vpl_depth);
-    // Representative: the left or right one with probability proportional to strength, so
-    // that P(rep = i) = a_i / A (by induction), from a hash: deterministic.
-    uint64_t h = hash_combine(seed_, id);
-    float u = float(h >> 40) * 0x1p-24f;
-    g.rep = u * g.strength < gl.strength ? gl.rep : gr.rep;
-    // Normal cone: around the mean normal, as wide as the farthest member (exact for the
-    // members; a few ulps of slack).
-    Vec3 sum(0.f);
-    for (uint32_t i = begin; i < end; ++i) sum += pts[order_[i]].n;
-    float len = length(sum);
-    if (len < 1e-3f) {
-      g.axis = Vec3(0, 0, 1);
-      g.cos_half = -1.f;
-    } else {
-      g.axis = sum / len;
-      float ch = 1.f;
-      for (uint32_t i = begin; i < end; ++i) ch = std::min(ch, dot(g.axis, pts[order_[i]].n));
-      g.cos_half = std::max(-1.f, ch - kCosSlack);
-    }
-    return id;
-  }
-};
-
-// Upper bound of sum over gather samples i in G and lights j in C of lum(w_i M(i, j)) with
-// visibility 1 (the header's pair bound).
-// `enclosure`: the scene's closed faces (null: none), which block whole directional clusters.
-float pair_bound(const GatherNode& g, const LightTree& tree, uint32_t c, float g_bound, const SceneEnclosure* enclosure) {
-  if (!(tree.weight(c) > 0.f) || !(g.strength > 0.f) || tree.min_depth(c) > g.max_vpl_depth) return 0.f;
-  const LightTreeKind kind = tree.kind(c);
-  // Directions from the receivers toward the lights.
-  Vec3 dlo, dhi;
-  if (kind == LightTreeKind::Directional) {
-    dlo = tree.lo(c);
-    dhi = tree.hi(c);
-    if (enclosure && enclosure->blocks(g.lo, g.hi, dlo, dhi)) return 0.f;
-  } else {
-    dlo = tree.lo(c) - g.hi;
-    dhi = tree.hi(c) - g.lo;
-  }
-  float cos_x = 1.f;
-  if (!g.any_transmits) {
-    float cm = widen_cos(widen_by_cone(max_cos_to_box(g.axis, dlo, dhi), g.cos_half));
-    if (!(cm > 0.f)) return 0.f;  // every light is below every receiver's hemisphere
-    cos_x = g.all_lambertian ? std::min(1.f, cm) : 1.f;
-  }
-  float geo = 1.f, cos_y = 1.f;
-  if (kind != LightTreeKind::Directional) {
-    const float d2 = distance2_to_box(Vec3(0.f), dlo, dhi) * kDist2Slack;
-    if (tree.cos_half(c) > -1.f) {
-      // Directions from the lights toward the receivers against the emission cone (oriented
-      // lights; omni ones with a cone send nothing below their planes).
-      float cy = max_cos_to_box(tree.axis(c), -dhi, -dlo);
-      cos_y = std::max(0.f, widen_cos(widen_by_cone(cy, tree.cos_half(c))));
-      if (cos_y == 0.f) return 0.f;
-    }
-    geo = d2 > 0.f ? (kind == LightTreeKind::Oriented ? cos_y : 1.f) / d2 : kInfinity;
-  }
-  // Glossy VPL clusters: their split, off-mirror bound toward the whole gather cluster.
-  const float w = glossy_node_weight(tree, c, -dhi, -dlo, cos_y);
-  float term = cos_x * geo;
-  // The point-VPL kernel bounds G_b = min(G, b) for surface and oriented VPLs: with Lambertian
-  // receivers (A holds f itself) the entry is at most A b I.
-  if (kind == LightTreeKind::Oriented && g.all_lambertian) term = std::min(term, g_bound);
-  return w * g.strength * term * kBoundSlack;
-}
-
 struct PairEntry {
   float bound;
   uint32_t g, c;
   RGB estimate;   // rep_value scaled by A_G / a_g and W_C / w_c
   RGB rep_value;  // w_g M(g, c) V(g, c) of the representatives
+  float rep_unshadowed;  // lum(w_g M(g, c)): the same with visibility 1
   bool operator<(const PairEntry& o) const { return bound < o.bound; }
 };
 
@@ -209,15 +59,7 @@ RGB MultidimensionalLightcuts::shade_pixel(const Scene& scene, const std::vector
   uint64_t key = samples.size();
   for (uint32_t i = 0; i < samples.size(); ++i) {
     const GatherSample& s = samples[i];
-    const ReceiverBounds rb = make_receiver_bounds(s.r, kernel);
-    GatherPoint p;
-    p.x = rb.x;
-    p.n = rb.n_side;
-    p.a = s.weight.max_component() * rb.m;
-    p.lambertian = rb.lambertian;
-    p.transmits = !rb.lambertian && !rb.reflect_only;
-    p.max_vpl_depth = rb.max_vpl_depth;
-    p.sample = i;
+    GatherPoint p = make_gather_point(s, i, kernel);
     key = hash_combine(key, std::bit_cast<uint32_t>(p.x.x) ^ (uint64_t(std::bit_cast<uint32_t>(p.x.z)) << 32));
     if (p.a > 0.f && std::isfinite(p.a)) gt.pts.push_back(p);  // a_i = 0: it receives nothing
   }
@@ -233,10 +75,14 @@ RGB MultidimensionalLightcuts::shade_pixel(const Scene& scene, const std::vector
     sum[2] += sign * double(v.b);
   };
   // w_g M(g, j) V(g, j) for gather point g and VPL j: one shadow ray when the entry is not 0.
-  auto entry = [&](uint32_t g, uint32_t j) {
+  double exact_unshadowed = 0;
+  // `unshadowed`: the luminance of the entry with visibility 1.
+  auto entry = [&](uint32_t g, uint32_t j, float& unshadowed) {
     const GatherSample& s = samples[gt.pts[g].sample];
     KernelEval e = kernel.eval_index(scene, s.r, vpls, j);
+    unshadowed = 0.f;
     if (!e.valid()) return RGB(0.f);
+    unshadowed = (s.weight * e.value).luminance();
     ++rays;
     if (scene.occluded(e.shadow)) return RGB(0.f);
     return s.weight * e.value;
@@ -249,15 +95,22 @@ RGB MultidimensionalLightcuts::shade_pixel(const Scene& scene, const std::vector
     if (!(bound > 0.f)) return;  // provably zero (exact pairs included: the bound covers them)
     ++pairs;
     const uint32_t rg = g.rep, rc = tree_.rep(c);
-    RGB value = parent && gt.nodes[parent->g].rep == rg && tree_.rep(parent->c) == rc ? parent->rep_value
-                                                                                       : entry(rg, rc);
+    float unshadowed = 0.f;
+    RGB value;
+    if (parent && gt.nodes[parent->g].rep == rg && tree_.rep(parent->c) == rc) {
+      value = parent->rep_value;
+      unshadowed = parent->rep_unshadowed;
+    } else {
+      value = entry(rg, rc, unshadowed);
+    }
     if (exact) {
       add(value, 1.0);
+      exact_unshadowed += double(unshadowed);
       return;
     }
     const float w_c = tree_.light_weight(rc), a_g = gt.pts[rg].a;
     const float scale = w_c > 0.f && a_g > 0.f ? (tree_.weight(c) / w_c) * (g.strength / a_g) : 0.f;
-    PairEntry e{bound, gn, c, value * scale, value};
+    PairEntry e{bound, gn, c, value * scale, value, unshadowed};
     add(e.estimate, 1.0);
     heap.push_back(e);
     std::push_heap(heap.begin(), heap.end());
@@ -314,6 +167,7 @@ RGB MultidimensionalLightcuts::shade_pixel(const Scene& scene, const std::vector
   double err = 0;
   for (const PairEntry& e : heap) err += double(e.bound);
   counts.error_bound += err;
+  counts.exact_unshadowed += exact_unshadowed;
   counts.shadow_rays += rays;
   counts.pairs += pairs;
   return RGB(float(std::max(0.0, sum[0])), float(std::max(0.0, sum[1])), float(std::max(0.0, sum[2])));

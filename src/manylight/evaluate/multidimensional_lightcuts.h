@@ -63,6 +63,9 @@ struct MDLCCounts {
   uint64_t pairs = 0;          // node pairs in the final cut (culled pairs not counted)
   uint64_t gather_nodes = 0;   // nodes of the gather tree
   double error_bound = 0;      // sum of the final cut's pair bounds (luminance)
+  // Luminance of the final cut's exact (leaf x leaf) pairs without visibility: with
+  // error_bound, a bound on the pixel's sum over every sample and VPL with visibility 1.
+  double exact_unshadowed = 0;
 };
 
 class MultidimensionalLightcuts {
