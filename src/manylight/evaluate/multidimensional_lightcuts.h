@@ -18,8 +18,13 @@
 // taken between the gather cone and the box of directions from the gather box to the light box
 // (their Minkowski difference), G uses the light cone against the same directions and the
 // distance between the two boxes, and for oriented clusters seen by Lambertian receivers it is
-// also <= lum(I_C) A_G b (the kernel's bound on G). Both the estimate and the true sum lie in
-// [0, bound] (a_g bounds the representative's share), so the bound is the pair's error bound.
+// also <= lum(I_C) A_G b (the kernel's bound on G). Glossy receivers (gather_tree.h) keep the
+// split of lightcut_bounds.h over their strength, f cos <= m (rl cos + rh[k]) for half vectors
+// at least band k's angle from the normal; a gather node keeps its members' largest rl and
+// rh[k] and a cone of their wo, and the pair's material factor is then at most
+// rl max cos + rh[k] for the band its wo cone and directions allow. Both the estimate and the
+// true sum lie in [0, bound] (a_g bounds the representative's share, and each member's
+// ratios are at most the node's), so the bound is the pair's error bound.
 //
 // Cut: starts at (gather root, light root) for each light kind; the pair with the largest
 // bound is refined until every bound is <= threshold x the current pixel estimate, or the cut
