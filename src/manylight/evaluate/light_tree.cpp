@@ -229,7 +229,8 @@ struct LightTree::Builder {
     t.nodes_[node].weight = t.nodes_[node].rep_weight = l.intensity.luminance();
     t.nodes_[node].rep = l.vpl;
     t.nodes_[node].right = kNone;
-    t.nodes_[node].end = node + 1;
+    t.end_[node] = node + 1;
+    t.nodes_[node].rep_other = kNone;
     t.nodes_[node].kind = uint8_t(l.kind);
     t.nodes_[node].min_depth = uint8_t(std::min<uint32_t>(l.depth, 255));
     if (!t.rmax_.empty()) t.rmin_[node] = t.rmax_[node] = l.radius;
@@ -394,7 +395,8 @@ struct LightTree::Builder {
     t.nodes_[node].rep_weight = take_left ? t.nodes_[l].rep_weight : t.nodes_[r].rep_weight;
     t.nodes_[node].leaf = 0;
     t.nodes_[node].right = r;
-    t.nodes_[node].end = t.nodes_[r].end;
+    t.nodes_[node].rep_other = take_left ? t.nodes_[r].rep : t.nodes_[l].rep;
+    t.end_[node] = t.end_[r];
     t.nodes_[node].kind = t.nodes_[l].kind;
     t.nodes_[node].min_depth = std::min(t.nodes_[l].min_depth, t.nodes_[r].min_depth);
     if (!t.rmax_.empty()) {
@@ -418,6 +420,7 @@ struct LightTree::Builder {
 void LightTree::resize(size_t n) {
   nodes_.assign(n, Node{});
   intensity_.assign(n, RGB());
+  end_.assign(n, 0);
   rmin_.clear();
   rmax_.clear();
   mirror_.clear();
@@ -479,13 +482,14 @@ void LightTree::build(std::vector<TreeLight> lights, uint64_t seed) {
   const size_t used = node;
   nodes_.resize(used);
   intensity_.resize(used);
+  end_.resize(used);
   if (!rmax_.empty()) {
     rmin_.resize(used);
     rmax_.resize(used);
   }
   stats_.lights = n;
   stats_.nodes = used;
-  stats_.bytes = used * (sizeof(Node) + sizeof(RGB)) +
+  stats_.bytes = used * (sizeof(Node) + sizeof(RGB) + sizeof(uint32_t)) +
                  light_weight_.size() * sizeof(float) + (rmin_.size() + rmax_.size()) * sizeof(float) +
                  mirror_.size() * sizeof(MirrorCone);
   stats_.build_seconds = timer.seconds();

@@ -40,7 +40,10 @@
 //
 // Layout: one 64-byte record per node (Node), node i's left child is i + 1 and its right child
 // i + 2 m_left for a left subtree of m_left lights, so a subtree of m lights takes exactly
-// 2m - 1 consecutive nodes and parallel subtrees never share an index.
+// 2m - 1 consecutive nodes and parallel subtrees never share an index. A node also names the
+// representative of its child that does not share its own (rep_other): refining it evaluates
+// that one light anew, and Lightcuts can start loading its kernel data together with the two
+// children instead of after them.
 #pragma once
 #include <array>
 #include <cstdint>
@@ -129,7 +132,7 @@ class LightTree {
 
   bool is_leaf(uint32_t i) const { return nodes_[i].leaf != 0; }
   // One past the last node of i's subtree: the subtree is the index range [i, subtree_end(i)).
-  uint32_t subtree_end(uint32_t i) const { return nodes_[i].end; }
+  uint32_t subtree_end(uint32_t i) const { return end_[i]; }
   uint32_t left(uint32_t i) const { return nodes_[i].leaf ? kNone : i + 1; }
   // Starts loading node i (and its mirror cone): cuts refine in no useful memory order, so
   // they issue a node pair's misses together.
@@ -140,6 +143,9 @@ class LightTree {
   uint32_t right(uint32_t i) const { return nodes_[i].right; }
   // VPL index of the representative (for a leaf: its one light).
   uint32_t rep(uint32_t i) const { return nodes_[i].rep; }
+  // The representative of the child that does not share rep(i) (kNone for a leaf): refining
+  // i evaluates only this light anew, and the node says which before its children load.
+  uint32_t rep_other(uint32_t i) const { return nodes_[i].rep_other; }
   // light_weight(rep(i)), kept in the node: no second memory access on the hot path.
   float rep_weight(uint32_t i) const { return nodes_[i].rep_weight; }
   LightTreeKind kind(uint32_t i) const { return LightTreeKind(nodes_[i].kind); }
@@ -203,11 +209,12 @@ class LightTree {
     uint32_t right = kNone;
     float rep_weight = 0;
     uint8_t kind = 0, min_depth = 0, leaf = 1;
-    uint32_t end = 0;  // one past the subtree's last node (reconstruction cuts' range queries)
+    uint32_t rep_other = kNone;
   };
   static_assert(sizeof(Node) == 64);
   std::vector<Node> nodes_;
   std::vector<RGB> intensity_;  // cold: the build and tests read it
+  std::vector<uint32_t> end_;   // one past each subtree's last node (cold: reconstruction cuts' range queries)
   std::vector<float> rmin_, rmax_;  // empty unless some light is a sphere
   std::vector<MirrorCone> mirror_;  // empty unless some light has a mirror direction
   std::vector<float> light_weight_;  // per VPL index

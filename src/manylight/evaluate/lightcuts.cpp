@@ -42,6 +42,7 @@ struct CutEntry {
   float bound;
   uint32_t node;
   uint32_t right;       // its right child (the left is node + 1): refining reads no node data
+  uint32_t rep_other;   // the one child's representative that refining evaluates anew
   RGB estimate;         // the representative's visible value times w_C / w_rep
   RGB rep_value;        // the representative's visible value (children sharing it reuse it)
   float rep_unbounded;  // luminance of its unbounded value, for the bounding statistics
@@ -145,8 +146,8 @@ RGB LightcutsEvaluator::shade_cut(const Scene& scene, const Receiver& r, const V
     }
     const float w_rep = tree_.rep_weight(node);
     const float scale = w_rep > 0.f ? tree_.weight(node) / w_rep : 0.f;
-    CutEntry e{bound, node, tree_.right(node), value * scale, value, unb, value.luminance() * scale, unb * scale,
-               vis, int8_t(h)};
+    CutEntry e{bound, node, tree_.right(node), tree_.rep_other(node), value * scale, value, unb,
+               value.luminance() * scale, unb * scale, vis, int8_t(h)};
     add(e.estimate, e.lum, e.unb, 1.0);
     heap.push_back(HeapKey{bound, uint32_t(entries.size())});
     entries.push_back(e);
@@ -169,16 +170,16 @@ RGB LightcutsEvaluator::shade_cut(const Scene& scene, const Receiver& r, const V
       const CutEntry& next = entries[heap.front().slot];
       tree_.prefetch(next.node + 1);
       tree_.prefetch(next.right);
+      kernel.prefetch(vpls, next.rep_other);
     }
     add(e.estimate, e.lum, e.unb, -1.0);
     --cut;
-    // The two children and their representatives' kernel data are cache misses at 10^6
-    // lights: issue each pair of loads together instead of one after another.
+    // The two children and the new representative's kernel data are cache misses at 10^6
+    // lights: issue the three loads together (the entry knows all three addresses).
     const uint32_t l = e.node + 1, rt = e.right;
     tree_.prefetch(l);
     tree_.prefetch(rt);
-    kernel.prefetch(vpls, tree_.rep(l));
-    kernel.prefetch(vpls, tree_.rep(rt));
+    kernel.prefetch(vpls, e.rep_other);
     visit(l, &e);
     visit(rt, &e);
   }
