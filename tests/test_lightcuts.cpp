@@ -170,7 +170,9 @@ TEST(LightTree, BuildCostAndMemory) {
   t.build(s, set, 1);
   const LightTreeStats& st = t.stats();
   std::printf("[ light tree ] %s\n", st.to_string().c_str());
-  EXPECT_LT(st.bytes_per_light(), 160.0);
+  // Two nodes per light of 64 (Node) + 12 (intensity) + 4 (subtree end) bytes, and 4 for the
+  // light's weight: 164 without radii or mirror cones.
+  EXPECT_LT(st.bytes_per_light(), 165.0);
   EXPECT_GT(st.bytes_per_light(), 100.0);
   EXPECT_LT(st.build_seconds, 2.0);
   // Tree quality: the root of the oriented tree splits the box's lights somewhere sensible
