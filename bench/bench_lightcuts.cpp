@@ -83,9 +83,15 @@ void shade_all(benchmark::State& state, const VPLEvaluator& ev, const VPLSet& se
   state.counters["receivers"] = double(receivers.size());
   state.counters["us_per_receiver"] = seconds * 1e6 / double(shaded);
   state.counters["shadow_rays_per_receiver"] = double(c.shadow_rays) / double(shaded);
+  // The cost of one item of work: a light (brute force) or a node of the final cut (cut-based
+  // evaluators), what a speed-up is the ratio of, times the ratio of their counts.
+  const double ns = seconds * 1e9;
   if (c.cut_size) {
     state.counters["avg_cut_size"] = double(c.cut_size) / double(shaded);
     state.counters["max_cut_size"] = double(c.max_cut_size);
+    state.counters["ns_per_cut_node"] = ns / double(c.cut_size);
+  } else {
+    state.counters["ns_per_light"] = ns / (double(shaded) * double(set.size()));
   }
 }
 
