@@ -62,6 +62,11 @@ inline std::vector<std::pair<std::string, BSDFRef>> glossy_bound_bsdfs() {
   all.push_back({"roughplastic beckmann 0.05", make_rough_plastic(MT::Beckmann, 0.05f, 1.5f, 1.f, C(0.2f), C(1.f), false)});
   all.push_back({"roughplastic beckmann 0.1", make_rough_plastic(MT::Beckmann, 0.1f, 1.5f, 1.f, C(0.5f), C(1.f), true)});
   all.push_back({"roughplastic eta<1", make_rough_plastic(MT::GGX, 0.08f, 1.f, 1.5f, C(0.5f), C(1.f), false)});
+  // Relative IORs beyond 2 + sqrt(3), where the dielectric Fresnel factor dips below its
+  // normal-incidence value before rising to 1 (bounds may not take it as monotone).
+  all.push_back({"plastic eta=10", make_plastic(10.f, 1.f, C(0.5f), C(1.f), false)});
+  all.push_back({"roughplastic ggx 0.1 eta=9", make_rough_plastic(MT::GGX, 0.1f, 9.f, 1.f, C(0.2f), C(1.f), false)});
+  all.push_back({"principled specular=8", make_principled(C(0.f), 0.f, 0.3f, 8.f)});
   all.push_back({"twosided roughplastic", make_twosided(make_rough_plastic(MT::GGX, 0.1f, 1.5f, 1.f, C(0.5f), C(1.f), true))});
   return all;
 }

@@ -212,14 +212,16 @@ struct BoundsReport {
   size_t below_peak = 0;  // pairs bounded below every off-mirror band and the peak (grazing, f_max cos)
   size_t half_vector = 0;  // pairs whose lobe the half-vector bands bounded below the off-mirror ones
   double worst = 0;       // largest true / bound seen
+  size_t estimate_above_bound = 0;  // clusters whose estimate exceeds their bound on the true sum
+  size_t error_above_bound = 0;     // ... and whose error does
 };
 
-// For every node of the three trees and receivers at every other pixel of `s`: each light's
+// For every node of the three trees (3000 VPLs) and receivers at every other pixel of `s`: each light's
 // true geometric and material terms, random points (and normals) inside the node's box (and
 // cone), and the sum of the kernel's values over the node, with and without a bound on G,
 // against the bounds (EXPECTs inside).
 BoundsReport check_bounds(const Scene& s) {
-  VPLSet set = make_vpls(s, 300, 21);
+  VPLSet set = make_vpls(s, 3000, 21);
   LightTree t;
   t.build(s, set, 2);
   std::vector<std::vector<uint32_t>> below = leaves_below(t);
@@ -306,6 +308,17 @@ BoundsReport check_bounds(const Scene& s) {
       check(sum_unb, cluster_bound(rb_unb, t, i), "cluster (unbounded G)", i);
       check(sum_b, cluster_bound(rb_b, t, i), "cluster (G <= 2)", i);
       sum_checks += 2;
+      // The estimate's error, |representative * w_C / w_rep - the sum|, against the error bound.
+      if (!t.is_leaf(i) && t.rep_weight(i) > 0.f) {
+        const double scale = double(t.weight(i)) / double(t.rep_weight(i));
+        for (auto [kern, sum, rb] : {std::tuple{&unbounded, sum_unb, &rb_unb}, std::tuple{&bounded, sum_b, &rb_b}}) {
+          const double est = kern->eval(s, r, set.vpls[t.rep(i)]).value.luminance() * scale;
+          const float bound = cluster_bound(*rb, t, i);
+          if (est > bound * (1.0 + 1e-5)) ++rep.estimate_above_bound;
+          if (std::abs(est - sum) > bound * (1.0 + 1e-5) + 1e-12) ++rep.error_above_bound;
+          check(std::abs(est - sum), cluster_error_bound(bound, float(est)), "cluster error", i);
+        }
+      }
     }
   }
   std::printf("[ bounds ] %zu geometric, %zu material, %zu cluster checks (%zu Lambertian, %zu glossy receivers); "
@@ -315,6 +328,8 @@ BoundsReport check_bounds(const Scene& s) {
   std::printf("[ bounds ] %zu receiver-node pairs used the off-mirror material bound, %zu the grazing or f_max cos one, "
               "%zu were tighter by the half vector\n",
               off_mirror, rep.below_peak, rep.half_vector);
+  std::printf("[ bounds ] %zu cluster estimates above their bound on the true sum, %zu errors above it\n",
+              rep.estimate_above_bound, rep.error_above_bound);
   return rep;
 }
 
@@ -341,6 +356,10 @@ TEST(LightcutsBounds, BoundsHoldOnARoughPlasticFloorAndAPrincipledBox) {
   EXPECT_GT(r.off_mirror, 100u);
   EXPECT_GT(r.below_peak, 100u);
   EXPECT_GT(r.half_vector, 100u);
+  // Glossy VPLs of the floor and the boxes share clusters: some estimates overshoot the bound on
+  // the true sum, and some errors would (the error bound takes the estimate too).
+  EXPECT_GT(r.estimate_above_bound, 5u);
+  EXPECT_GT(r.error_above_bound, 0u);
 }
 
 namespace {
@@ -435,6 +454,43 @@ TEST(Lightcuts, TwoPercentErrorAgainstBruteForce) {
   EXPECT_LT(far, 0.02);
   EXPECT_LT(double(counts.cut_size) / n, 0.1 * double(set.size()));  // far fewer than brute force's 6000
   EXPECT_LE(counts.max_cut_size, 1000u);
+}
+
+TEST(Lightcuts, ErrorStaysWithinTheCutsBoundOnGlossyScenes) {
+  // The same guarantee with glossy receivers and glossy VPLs (rough-plastic floor, principled
+  // box), where a cluster's estimate can exceed its bound on the true sum (the glossy split):
+  // |Lightcuts - brute force| <= the cut's error bounds, visibility included, per receiver, for
+  // cuts from a few nodes to the 2% default and with the kernel's clamp.
+  Scene s = mixed_scene(16, true);
+  VPLSet set = make_vpls(s, 3000, 17);
+  std::vector<Receiver> receivers = camera_receivers(s);
+  BruteForceEvaluator bf;
+  EvalScratch scratch;
+  size_t checked = 0;
+  for (float g_bound : {kInfinity, 5.f}) {
+    PointVPLKernel kernel(g_bound, kInfinity);
+    kernel.prepare(s, set);
+    std::vector<double> truth;
+    for (const Receiver& r : receivers) {
+      ShadeCounts bc;
+      truth.push_back(bf.shade(s, r, set, kernel, scratch, bc).luminance());
+    }
+    for (int max_cut : {4, 16, 64, 1000}) {
+      LightcutsOptions o;
+      o.max_cut = max_cut;
+      LightcutsEvaluator lc(o);
+      lc.prepare(s, set);
+      for (size_t i = 0; i < receivers.size(); ++i) {
+        ShadeCounts counts;
+        CutResult cr;
+        const double l = lc.shade_cut(s, receivers[i], set, kernel, counts, &cr, nullptr).luminance();
+        EXPECT_LE(std::abs(l - truth[i]), cr.error_bound * (1 + 1e-5) + 1e-6 * truth[i] + 1e-12)
+            << "receiver " << i << " max_cut " << max_cut << " b " << g_bound;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 1500u);
 }
 
 TEST(StochasticLightcuts, FewSeedsStayCloseOnAGlossyFloor) {

@@ -290,7 +290,9 @@ TEST(MultidimensionalLightcuts, EveryPairBoundHoldsItsTrueSum) {
           const double estimate = w_c > 0 && a_g > 0 ? m[gn.rep][tree.rep(c)] * (tree.weight(c) / w_c) * (gn.strength / a_g) : 0.0;
           const double bound = pair_bound(gn, tree, c, g_bound, nullptr);
           EXPECT_LE(truth, bound * (1 + 1e-4) + 1e-9) << "gather node " << g << " light node " << c;
-          EXPECT_LE(estimate, bound * (1 + 1e-4) + 1e-9) << "gather node " << g << " light node " << c;
+          // (The estimate itself may exceed the bound where light nodes use the glossy split.)
+          EXPECT_LE(std::abs(estimate - truth), cluster_error_bound(float(bound), float(estimate)) * (1 + 1e-4) + 1e-9)
+              << "gather node " << g << " light node " << c;
           ++checks;
           if (!gn.all_lambertian && gn.wo_cos_half <= 1.f && bound > 0) {
             ++glossy_checks;

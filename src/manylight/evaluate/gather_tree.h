@@ -68,7 +68,8 @@ class GatherTree {
 };
 
 // Upper bound of sum over gather samples i in G and lights j in C of lum(w_i M(i, j)) with
-// visibility 1 (the header's pair bound); the representatives' estimate lies below it too.
+// visibility 1 (the header's pair bound). The representatives' estimate can exceed it where a
+// light node uses the glossy split: the error bound is cluster_error_bound of the two.
 // `enclosure`: the scene's closed faces (null: none), which block whole directional clusters.
 float pair_bound(const GatherNode& g, const LightTree& tree, uint32_t c, float g_bound, const SceneEnclosure* enclosure);
 

@@ -190,6 +190,14 @@ inline bool sky_blocked(const ReceiverBounds& rb, const LightTree& tree, uint32_
 // lum(I_C) M G with the clamp: the bound on the luminance the node can send to the receiver.
 // 0 when the node is black, beyond the receiver's max_vpl_depth, or entirely behind it.
 float cluster_bound(const ReceiverBounds& rb, const LightTree& tree, uint32_t node);
+
+// The error bound of a cluster (§6.2: refine while it exceeds the threshold) whose true value
+// is at most `bound` and whose estimate, the representative's value times w_C / w_rep, has
+// luminance `estimate`: both are non-negative and at most the larger of the two, so their
+// difference is too. The estimate can exceed `bound`: the glossy split (glossy_node_weight)
+// sums each light's own lobe, and a representative with the strongest lobe, scaled by the
+// cluster's whole intensity, overshoots that sum.
+inline float cluster_error_bound(float bound, float estimate) { return std::max(bound, estimate); }
 // The same with the distance clamped to at least half the node's diagonal: finite where the
 // receiver is inside the box, so it can weight a stochastic choice (Stochastic Lightcuts).
 // Zero exactly where cluster_bound is zero.

@@ -132,7 +132,7 @@ RGB LightcutsEvaluator::shade_cut(const Scene& scene, const Receiver& r, const V
     RGB value;
     float unb;
     int8_t vis;
-    if (parent && tree_.rep(parent->node) == rep) {
+    if (parent && rep != parent->rep_other) {  // shares the parent's representative
       value = parent->rep_value;
       unb = parent->rep_unbounded;
       vis = parent->rep_visibility;
@@ -146,10 +146,11 @@ RGB LightcutsEvaluator::shade_cut(const Scene& scene, const Receiver& r, const V
     }
     const float w_rep = tree_.rep_weight(node);
     const float scale = w_rep > 0.f ? tree_.weight(node) / w_rep : 0.f;
-    CutEntry e{bound, node, tree_.right(node), tree_.rep_other(node), value * scale, value, unb,
-               value.luminance() * scale, unb * scale, vis, int8_t(h)};
+    const float lum = value.luminance() * scale;
+    CutEntry e{cluster_error_bound(bound, lum), node, tree_.right(node), tree_.rep_other(node), value * scale, value, unb,
+               lum, unb * scale, vis, int8_t(h)};
     add(e.estimate, e.lum, e.unb, 1.0);
-    heap.push_back(HeapKey{bound, uint32_t(entries.size())});
+    heap.push_back(HeapKey{e.bound, uint32_t(entries.size())});
     entries.push_back(e);
     std::push_heap(heap.begin(), heap.end());
   };

@@ -110,7 +110,7 @@ RGB MultidimensionalLightcuts::shade_pixel(const Scene& scene, const std::vector
     }
     const float w_c = tree_.light_weight(rc), a_g = gt.pts[rg].a;
     const float scale = w_c > 0.f && a_g > 0.f ? (tree_.weight(c) / w_c) * (g.strength / a_g) : 0.f;
-    PairEntry e{bound, gn, c, value * scale, value, unshadowed};
+    PairEntry e{cluster_error_bound(bound, (value * scale).luminance()), gn, c, value * scale, value, unshadowed};
     add(e.estimate, 1.0);
     heap.push_back(e);
     std::push_heap(heap.begin(), heap.end());

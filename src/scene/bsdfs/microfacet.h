@@ -70,22 +70,34 @@ class Microfacet {
 };
 
 // Upper bound of D(h) F(wo . h) over the h at least theta_h from the normal, for a Fresnel
-// factor F(cos) that does not grow with cos (dielectric Fresnel, Schlick weights, their
-// non-negative mixtures). The angle between wo and h is at most theta_o + theta(h), so on a
-// cell of theta_o (its largest angle taken) and an interval [theta_a, theta_b] of theta(h):
-// D F <= max_D_beyond(theta_a) F(cos(theta_o + theta_b)). The table holds, per cell, the
-// largest of these over the intervals from j on; a query reads the cell and the interval its
-// angles fall in. Conservative; tight to a cell (2.8 degrees of theta_o, 1.4 of theta_h).
+// factor F(cos) (dielectric Fresnel, Schlick weights, their non-negative mixtures). The angle
+// between wo and h is at most theta_o + theta(h), so on a cell of theta_o (its largest angle
+// taken) and an interval [theta_a, theta_b] of theta(h): D F <= max_D_beyond(theta_a)
+// Fmax(theta_o + theta_b), Fmax(t) the largest F(cos t') over t' <= t. (F is not monotone in
+// general: dielectric Fresnel above a relative IOR of 2 + sqrt(3) dips below its value at
+// normal incidence toward Brewster's angle before rising to 1. Its maxima on [0, t] are at the
+// ends, which Fmax takes exactly: F at t, and a running maximum over a 0.18-degree grid below.)
+// The table holds, per cell, the largest of these over the intervals from j on; a query reads
+// the cell and the interval its angles fall in. Conservative; tight to a cell (2.8 degrees of
+// theta_o, 1.4 of theta_h).
 class FresnelWeightedDBound {
  public:
   FresnelWeightedDBound() = default;
   template <class Fresnel>
   FresnelWeightedDBound(const Microfacet& distr, Fresnel fresnel) {
+    // below[k]: the largest F over the grid angles k' * kFineStep, k' <= k.
+    std::array<float, kFine + 1> below{};
+    for (int k = 0; k <= kFine; ++k)
+      below[size_t(k)] = std::max(k > 0 ? below[size_t(k - 1)] : 0.f, fresnel(std::cos(float(k) * kFineStep)));
+    auto fresnel_max = [&](float theta) {
+      const int k = std::clamp(int(theta / kFineStep), 0, kFine);
+      return std::max(below[size_t(k)], fresnel(std::max(0.f, std::cos(theta))));
+    };
     for (int i = 0; i < kPolar; ++i) {
       float run = 0.f;
       for (int j = kHalf - 1; j >= 0; --j) {
         const float theta = std::min(0.5f * kPi, float(i + 1) * kPolarStep + float(j + 1) * kHalfStep);
-        run = std::max(run, distr.max_D_beyond(float(j) * kHalfStep) * fresnel(std::max(0.f, std::cos(theta))));
+        run = std::max(run, distr.max_D_beyond(float(j) * kHalfStep) * fresnel_max(theta));
         table_[size_t(i * kHalf + j)] = run * (1.f + 1e-4f);
       }
     }
@@ -97,8 +109,9 @@ class FresnelWeightedDBound {
   }
 
  private:
-  static constexpr int kPolar = 32, kHalf = 64;
-  static constexpr float kPolarStep = 0.5f * kPi / kPolar, kHalfStep = 0.5f * kPi / kHalf;
+  static constexpr int kPolar = 32, kHalf = 64, kFine = 512;
+  static constexpr float kPolarStep = 0.5f * kPi / kPolar, kHalfStep = 0.5f * kPi / kHalf,
+                         kFineStep = 0.5f * kPi / kFine;
   std::array<float, kPolar * kHalf> table_{};
 };
 

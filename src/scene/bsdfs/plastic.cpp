@@ -34,6 +34,17 @@ class Plastic final : public BSDF {
     fdr_ext_ = float(fresnel_diffuse_reflectance(eta));
     float d = diffuse_->mean().average(), s = spec_->mean().average();
     spec_weight_ = (d + s) > 0.f ? s / (d + s) : 0.5f;
+    // The largest 1 - F(mu) and (1 - F(mu)) mu over the incident cosines. Both are at mu = 1
+    // while F falls with mu (relative IOR within [1 / (2 + sqrt 3), 2 + sqrt 3]); beyond, F dips
+    // toward Brewster's angle and the smooth minimum is found on a fine grid (0.04 degrees;
+    // the slack covers the grid's quadratic miss).
+    for (int k = 0; k <= kGrid; ++k) {
+      const float mu = std::cos(0.5f * kPi * float(k) / kGrid), t = 1.f - fresnel_dielectric(mu, eta_);
+      max_transmit_ = std::max(max_transmit_, t);
+      max_transmit_cos_ = std::max(max_transmit_cos_, t * mu);
+    }
+    if (max_transmit_ > 1.f - fresnel_dielectric(1.f, eta_)) max_transmit_ *= 1.f + 1e-4f;
+    if (max_transmit_cos_ > 1.f - fresnel_dielectric(1.f, eta_)) max_transmit_cos_ *= 1.f + 1e-4f;
   }
 
   RGB f(const BSDFContext& ctx, const Vec3& wo, const Vec3& wi) const override {
@@ -78,20 +89,16 @@ class Plastic final : public BSDF {
     float out = 1.f - fdr_ext_;
     return spec_->eval(ctx.uv) * f0 + base(ctx) * ((1.f - f0) * out * inv_eta2_);
   }
-  // Exact for f() (the Dirac coating is not part of f): (1 - F(mu)) mu grows with mu, so the
-  // diffuse part peaks at wi = n.
-  float max_f_cos(const BSDFContext& ctx, const Vec3& wo) const override {
-    if (wo.z <= 0.f) return 0.f;
-    float fo = fresnel_dielectric(wo.z, eta_), f0 = fresnel_dielectric(1.f, eta_);
-    return base(ctx).max_component() * kInvPi * inv_eta2_ * (1.f - fo) * (1.f - f0);
-  }
-  // f is the diffuse base only (the coating is a Dirac lobe): all of it is the Lambertian part.
-  float max_lambert_part(const BSDFContext& ctx, const Vec3& wo) const override { return max_f_cos(ctx, wo); }
+  // f() is the diffuse part only (the Dirac coating is not part of it): exact to the grid, at
+  // wi = n for the usual IORs.
+  float max_f_cos(const BSDFContext& ctx, const Vec3& wo) const override { return diffuse_f(ctx, wo) * max_transmit_cos_; }
+  // f is the diffuse base only (the coating is a Dirac lobe): all of it is the Lambertian part,
+  // whose coefficient must bound f itself.
+  float max_lambert_part(const BSDFContext& ctx, const Vec3& wo) const override { return max_f(ctx, wo); }
   float max_lobe_f_cos_off_mirror(const BSDFContext&, const Vec3&, float) const override { return 0.f; }
-  // f itself peaks where max_f_cos does (1 - F(mu) is largest at mu = 1): exact.
-  float max_f(const BSDFContext& ctx, const Vec3& wo) const override { return max_f_cos(ctx, wo); }
+  float max_f(const BSDFContext& ctx, const Vec3& wo) const override { return diffuse_f(ctx, wo) * max_transmit_; }
   float max_f_cos_grazing(const BSDFContext& ctx, const Vec3& wo, float cos_max) const override {
-    return max_f_cos(ctx, wo) * std::clamp(cos_max, 0.f, 1.f);
+    return std::min(max_f_cos(ctx, wo), max_f(ctx, wo) * std::clamp(cos_max, 0.f, 1.f));
   }
   std::string to_string() const override {
     return fmt::format("Plastic[eta={}, diffuse_reflectance={}, specular_reflectance={}, nonlinear={}]", eta_,
@@ -111,6 +118,11 @@ class Plastic final : public BSDF {
     float ps = fo * spec_weight_, pd = (1.f - fo) * (1.f - spec_weight_);
     return (ps + pd) > 0.f ? ps / (ps + pd) : 0.f;
   }
+  // f / (1 - F(cos_i)) for this wo.
+  float diffuse_f(const BSDFContext& ctx, const Vec3& wo) const {
+    if (wo.z <= 0.f) return 0.f;
+    return base(ctx).max_component() * kInvPi * inv_eta2_ * (1.f - fresnel_dielectric(wo.z, eta_));
+  }
   // The base reflectance with the internal inter-reflections summed.
   RGB base(const BSDFContext& ctx) const {
     RGB r = diffuse_->eval(ctx.uv);
@@ -122,6 +134,8 @@ class Plastic final : public BSDF {
   TextureRef diffuse_, spec_;
   bool nonlinear_;
   float fdr_int_, fdr_ext_, spec_weight_;
+  static constexpr int kGrid = 2048;
+  float max_transmit_ = 0.f, max_transmit_cos_ = 0.f;  // the bounds' 1 - F factors (constructor)
 };
 
 }  // namespace
