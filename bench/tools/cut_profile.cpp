@@ -65,7 +65,8 @@ int main(int argc, char** argv) {
     // Bound tightness by cluster kind (MANYLIGHT_CUT_TIGHTNESS=1): for every cluster in the final
     // cuts, its bound, the sum of its lights' own bounds and the sum of their unshadowed values.
     const bool tightness = std::getenv("MANYLIGHT_CUT_TIGHTNESS") != nullptr;
-    struct Tight { double bound = 0, leaf_bounds = 0, value = 0, count = 0; };
+    // lobe / lambert: a glossy node's weight split (glossy_node_weight), summed over its clusters.
+    struct Tight { double bound = 0, leaf_bounds = 0, value = 0, count = 0, lobe = 0, lambert = 0; };
     std::map<std::string, Tight> tight;
     std::map<std::string, Row> rows;
     std::vector<double> sizes;
@@ -96,6 +97,15 @@ int main(int argc, char** argv) {
             Tight& tt = tight[key];
             tt.count += 1;
             tt.bound += cluster_bound(rb, t, cr.node);
+            if (glossy) {
+              float cos_y = 1.f;
+              geometric_bound(t, cr.node, rb.x, 0.f, rb.spheres, &cos_y);
+              const Vec3 rad(rb.spheres ? t.radius_max(cr.node) : 0.f);
+              const float lam = t.mirror_cone(cr.node).lambert * cos_y;
+              const float both = glossy_node_weight(t, cr.node, rb.x - t.hi(cr.node) - rad, rb.x - t.lo(cr.node) + rad, cos_y);
+              tt.lambert += std::min(double(lam), double(both));
+              tt.lobe += std::max(0.0, double(both) / double(kBoundSlack) - double(lam));
+            }
             for (uint32_t i = cr.node; i < t.subtree_end(cr.node); ++i) {
               if (!t.is_leaf(i)) continue;
               tt.leaf_bounds += cluster_bound(rb, t, i);
@@ -126,10 +136,13 @@ int main(int argc, char** argv) {
     }
     if (tightness) {
       std::printf("\n| clusters <- receivers | clusters | bound / sum of light bounds | sum of light bounds / "
-                  "unshadowed value |\n|---|---:|---:|---:|\n");
-      for (const auto& [key, tt] : tight)
-        std::printf("| %s | %.0f | %.2f | %.2f |\n", key.c_str(), tt.count, tt.bound / tt.leaf_bounds,
+                  "unshadowed value | lobe share of the glossy weight |\n|---|---:|---:|---:|---:|\n");
+      for (const auto& [key, tt] : tight) {
+        std::printf("| %s | %.0f | %.2f | %.2f |", key.c_str(), tt.count, tt.bound / tt.leaf_bounds,
                     tt.leaf_bounds / tt.value);
+        if (tt.lobe + tt.lambert > 0) std::printf(" %.2f |\n", tt.lobe / (tt.lobe + tt.lambert));
+        else std::printf(" - |\n");
+      }
     }
     if (sizes.empty()) fail("no receiver in {}", argv[1]);
     std::sort(sizes.begin(), sizes.end());

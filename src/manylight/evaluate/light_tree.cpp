@@ -183,6 +183,9 @@ float cone_cos_of_box(const AABB& nb) {
 // 1111 at weights 0.001 / 0.002 / 0.005 / 0.01 / 0.03, 1326 without the term and 1314 with
 // the cosine lobes' (1 - cos)^2.
 constexpr double kGlossyConeWeight = 0.003;
+// The share of a glossy node's peak lobe whose mirror directions set its off-mirror bands
+// (axis_relative_lobes; 0.5 and 0.9 measured within 1% of it in the Modern Hall).
+constexpr double kLobeAxisQuantile = 0.75;
 
 // MirrorCone::cos_limit for a cone of mirror directions.
 std::array<float, kMirrorLevels> mirror_cos_limit(float cos_half) {
@@ -250,6 +253,56 @@ struct LightTree::Builder {
         m.lobe_peak = t.nodes_[node].weight;
       }
     }
+  }
+
+  // m.lobe_off[k] (and m.cos_limit) for receivers at least phi_k = delta + kMirrorAngles[k]
+  // off the node's mirror axis: a light whose mirror is dev off the axis is then at least
+  // phi_k - dev off its own mirror, so its lobe is bounded by its lobe_off at the largest
+  // angle not above phi_k - dev, or by its peak below the first. Summed over the node's lights
+  // [begin, end). delta is the deviation within which kLobeAxisQuantile of the lights' peak
+  // lobes lie: the few lights far off the axis keep their peaks, instead of the cone's widest
+  // light setting the bands of all (Modern Hall, 10^5 VPLs, uncapped: average cut 1056 -> 961).
+  void axis_relative_lobes(size_t begin, size_t end, MirrorCone& m) const {
+    if (!(m.cos_half > -1.f)) return;  // no cone: the receivers get the peak (cos_limit -2)
+    const Vec3 axis = m.axis;
+    const double axis_len = std::sqrt(double(axis.x) * axis.x + double(axis.y) * axis.y + double(axis.z) * axis.z);
+    thread_local std::vector<std::pair<double, size_t>> dev;  // (angle off the axis, light)
+    dev.clear();
+    double total = 0, point_lights = 0;
+    for (size_t i = begin; i < end; ++i) {
+      const TreeLight& li = lights[i];
+      if (!li.has_mirror) {  // no mirror (a point light): its whole weight, at every angle
+        point_lights += li.intensity.luminance();
+        continue;
+      }
+      // In double, normalised: near the axis acos magnifies any rounding of the cosine; the
+      // slack covers the float mirror direction itself.
+      const Vec3& r = li.mirror;
+      const double len = std::sqrt(double(r.x) * r.x + double(r.y) * r.y + double(r.z) * r.z) * axis_len;
+      const double d = (double(r.x) * axis.x + double(r.y) * axis.y + double(r.z) * axis.z) / len;
+      dev.push_back({std::acos(std::clamp(d, -1.0, 1.0)) + 1e-5, i});
+      total += double(li.lobe_peak);
+    }
+    std::sort(dev.begin(), dev.end());
+    double delta = dev.empty() ? 0.0 : dev.back().first, acc = 0;
+    for (const auto& [d, i] : dev)
+      if ((acc += double(lights[i].lobe_peak)) >= kLobeAxisQuantile * total) {
+        delta = d;
+        break;
+      }
+    m.cos_limit = mirror_cos_limit(float(std::cos(delta)));
+    double sum[kMirrorLevels];
+    std::fill(sum, sum + kMirrorLevels, point_lights);
+    for (const auto& [d, i] : dev) {
+      const TreeLight& li = lights[i];
+      int level = -1;  // the largest with kMirrorAngles[level] <= phi_k - d, rising with k
+      for (int k = 0; k < kMirrorLevels; ++k) {
+        const double room = delta + double(kMirrorAngles[size_t(k)]) - d;
+        while (level + 1 < kMirrorLevels && double(kMirrorAngles[size_t(level + 1)]) <= room) ++level;
+        sum[k] += level < 0 ? double(li.lobe_peak) : double(li.lobe_off[size_t(level)]);
+      }
+    }
+    for (int k = 0; k < kMirrorLevels; ++k) m.lobe_off[size_t(k)] = float(sum[k]) * (1.f + 1e-6f);
   }
 
   int bin_of(const TreeLight& l, int axis, float lo, float hi) const {
@@ -409,10 +462,10 @@ struct LightTree::Builder {
       MirrorCone& m = t.mirror_[node];
       m.axis = u.axis;
       m.cos_half = u.cos_half;
-      for (size_t k = 0; k < m.lobe_off.size(); ++k) m.lobe_off[k] = a.lobe_off[k] + b.lobe_off[k];
       m.lambert = a.lambert + b.lambert;
       m.lobe_peak = a.lobe_peak + b.lobe_peak;
       m.cos_limit = mirror_cos_limit(u.cos_half);
+      axis_relative_lobes(begin, end, m);
     }
   }
 };

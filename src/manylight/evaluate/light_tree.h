@@ -167,9 +167,12 @@ class LightTree {
   // Omni nodes of glossy VPLs: a cone holding every light's mirror direction (cos_half -1:
   // none, e.g. a point light is below) and the sums of their lights' split intensities
   // (TreeLight::lambert, lobe_peak, lobe_off). Stored only when some light has a mirror
-  // direction. cos_limit[k]: the cosine of the cone's half-angle plus kMirrorAngles[k]
-  // (receivers beyond it get lobe_off[k]), or -2 where that angle reaches pi or there is no
-  // cone. Point lights below add their whole weight to lobe_peak and lobe_off.
+  // direction. cos_limit[k]: the cosine of delta + kMirrorAngles[k], delta a deviation off
+  // the axis that most of the lights' lobes lie within (the half-angle at a leaf), or -2 where
+  // that angle reaches pi or there is no cone; receivers at least that far off the axis get
+  // lobe_off[k], each light's lobe bound at what that angle leaves of its own deviation
+  // (light_tree.cpp, axis_relative_lobes). Point lights below add their whole weight to
+  // lobe_peak and lobe_off.
   struct MirrorCone {
     Vec3 axis;
     float cos_half = -1.f;

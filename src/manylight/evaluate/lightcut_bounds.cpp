@@ -258,8 +258,9 @@ float geometric_bound(const LightTree& tree, uint32_t node, const Vec3& x, float
 }
 
 // lambert * cos_y + lobe, lobe = lobe_off[k] for the largest k such that every direction in the
-// box is at least kMirrorAngles[k] away from every light's mirror direction (angle(x - y_j, r_j)
-// >= θ_min - θ_cone >= kMirrorAngles[k]), else lobe_peak.
+// box is at least delta + kMirrorAngles[k] off the node's mirror axis (cos_limit[k]; light j,
+// dev_j off the axis, is then at least delta + kMirrorAngles[k] - dev_j off its own mirror,
+// which lobe_off[k] takes for it), else lobe_peak.
 float glossy_node_weight(const LightTree& tree, uint32_t node, const Vec3& dir_lo, const Vec3& dir_hi, float cos_y) {
   const float w = tree.weight(node);
   if (tree.kind(node) != LightTreeKind::Omni || !tree.has_mirror_cones()) return w;

@@ -37,15 +37,20 @@
 //             sphere_solid_angle_bound (exact for one sphere at the box's distance,
 //             conservative for a node). Point lights in the same node are covered too (its
 //             bound is at least 1/d²).
-//   glossy    omni nodes of glossy VPLs seen from at least kMirrorAngles[k] (light_tree.h;
-//             6..50 degrees) off every light's mirror direction (their cone of mirror
-//             directions, widened) use, for the largest such k, the sum of the lights'
-//             off-mirror intensities at that angle (BSDF::max_f_cos_off_mirror: microfacet D
-//             bounded beyond half that angle, Phong's lobe at that angle) — conservative;
-//             nodes whose receivers are near the mirror keep the peak bound. The lights'
+//   glossy    omni nodes of glossy VPLs seen from at least delta + kMirrorAngles[k]
+//             (light_tree.h; 4..70 degrees) off their mirror axis use, for the largest such k,
+//             the sum of each light's off-mirror intensity at the angle that leaves off its
+//             own mirror direction (BSDF::max_f_cos_off_mirror: microfacet D bounded beyond
+//             half that angle, Phong's lobe at that angle; the peak for lights more than that
+//             off the axis) — conservative; nodes whose receivers are near the axis keep the
+//             peak bound. The lights'
 //             Lambertian parts are kept apart (BSDF::max_lambert_part) and scaled by the
 //             node's emission cosine bound, as an oriented node's: the bound is
 //             min(weight, lambert cos_y + lobe), the lobe at that angle or at its peak.
+//             This bounds the sum over the node's lights, not the representative's estimate
+//             (w_C / w_rep times its value), which can exceed it when its lobe is the
+//             strongest: the error bound the cut refines by is the larger of the two
+//             (cluster_error_bound).
 //   sky       directional nodes whose every direction leaves the scene's box through faces
 //             that geometry closes (SceneEnclosure::blocks) are blocked for the receiver:
 //             bound 0 — exact, not a bound of V by 1 (the Sponza atrium's sky below the horizon).
