@@ -66,7 +66,10 @@ int main(int argc, char** argv) {
     // cuts, its bound, the sum of its lights' own bounds and the sum of their unshadowed values.
     const bool tightness = std::getenv("MANYLIGHT_CUT_TIGHTNESS") != nullptr;
     // lobe / lambert: a glossy node's weight split (glossy_node_weight), summed over its clusters.
-    struct Tight { double bound = 0, leaf_bounds = 0, value = 0, count = 0, lobe = 0, lambert = 0; };
+    // own_weights: each light's own (glossy) weight toward the receiver times the cluster's
+    // geometric and material bounds, summed: between the sum of light bounds and the cluster
+    // bound, it splits their ratio into geometry/material and weight (lobe band) parts.
+    struct Tight { double bound = 0, leaf_bounds = 0, value = 0, count = 0, lobe = 0, lambert = 0, own_weights = 0; };
     std::map<std::string, Tight> tight;
     std::map<std::string, Row> rows;
     std::vector<double> sizes;
@@ -106,9 +109,19 @@ int main(int argc, char** argv) {
               tt.lambert += std::min(double(lam), double(both));
               tt.lobe += std::max(0.0, double(both) / double(kBoundSlack) - double(lam));
             }
+            float cos_node = 1.f;
+            const float g_node = geometric_bound(t, cr.node, rb.x, 0.f, rb.spheres, &cos_node);
+            const float f_node = material_bound(rb, t, cr.node).f_cos;
             for (uint32_t i = cr.node; i < t.subtree_end(cr.node); ++i) {
               if (!t.is_leaf(i)) continue;
               tt.leaf_bounds += cluster_bound(rb, t, i);
+              if (glossy) {
+                const Vec3 rad(rb.spheres ? t.radius_max(i) : 0.f);
+                float cos_i = 1.f;
+                geometric_bound(t, i, rb.x, 0.f, rb.spheres, &cos_i);
+                tt.own_weights += double(glossy_node_weight(t, i, rb.x - t.hi(i) - rad, rb.x - t.lo(i) + rad, cos_i)) *
+                                  double(g_node) * double(f_node);
+              }
               tt.value += kernel.eval_index(s, r, set, t.rep(i)).value.luminance();
             }
           }
@@ -136,12 +149,15 @@ int main(int argc, char** argv) {
     }
     if (tightness) {
       std::printf("\n| clusters <- receivers | clusters | bound / sum of light bounds | sum of light bounds / "
-                  "unshadowed value | lobe share of the glossy weight |\n|---|---:|---:|---:|---:|\n");
+                  "unshadowed value | lobe share of the glossy weight | bound / own weights x cluster G M |\n"
+                  "|---|---:|---:|---:|---:|---:|\n");
       for (const auto& [key, tt] : tight) {
         std::printf("| %s | %.0f | %.2f | %.2f |", key.c_str(), tt.count, tt.bound / tt.leaf_bounds,
                     tt.leaf_bounds / tt.value);
-        if (tt.lobe + tt.lambert > 0) std::printf(" %.2f |\n", tt.lobe / (tt.lobe + tt.lambert));
-        else std::printf(" - |\n");
+        if (tt.lobe + tt.lambert > 0)
+          std::printf(" %.2f | %.2f |\n", tt.lobe / (tt.lobe + tt.lambert), tt.bound / tt.own_weights);
+        else
+          std::printf(" - | - |\n");
       }
     }
     if (sizes.empty()) fail("no receiver in {}", argv[1]);
