@@ -100,27 +100,22 @@ int main(int argc, char** argv) {
             Tight& tt = tight[key];
             tt.count += 1;
             tt.bound += cluster_bound(rb, t, cr.node);
-            if (glossy) {
-              float cos_y = 1.f;
-              geometric_bound(t, cr.node, rb.x, 0.f, rb.spheres, &cos_y);
-              const Vec3 rad(rb.spheres ? t.radius_max(cr.node) : 0.f);
-              const float lam = t.mirror_cone(cr.node).lambert * cos_y;
-              const float both = glossy_node_weight(t, cr.node, rb.x - t.hi(cr.node) - rad, rb.x - t.lo(cr.node) + rad, cos_y);
-              tt.lambert += std::min(double(lam), double(both));
-              tt.lobe += std::max(0.0, double(both) / double(kBoundSlack) - double(lam));
-            }
             float cos_node = 1.f;
             const float g_node = geometric_bound(t, cr.node, rb.x, 0.f, rb.spheres, &cos_node);
             const float f_node = material_bound(rb, t, cr.node).f_cos;
+            if (glossy) {
+              const float lam = t.mirror_cone(cr.node).lambert * cos_node;
+              const float both = glossy_weight(t, cr.node, rb.x, rb.spheres, cos_node);
+              tt.lambert += std::min(double(lam), double(both));
+              tt.lobe += std::max(0.0, double(both) / double(kBoundSlack) - double(lam));
+            }
             for (uint32_t i = cr.node; i < t.subtree_end(cr.node); ++i) {
               if (!t.is_leaf(i)) continue;
               tt.leaf_bounds += cluster_bound(rb, t, i);
               if (glossy) {
-                const Vec3 rad(rb.spheres ? t.radius_max(i) : 0.f);
                 float cos_i = 1.f;
                 geometric_bound(t, i, rb.x, 0.f, rb.spheres, &cos_i);
-                tt.own_weights += double(glossy_node_weight(t, i, rb.x - t.hi(i) - rad, rb.x - t.lo(i) + rad, cos_i)) *
-                                  double(g_node) * double(f_node);
+                tt.own_weights += double(glossy_weight(t, i, rb.x, rb.spheres, cos_i)) * double(g_node) * double(f_node);
               }
               tt.value += kernel.eval_index(s, r, set, t.rep(i)).value.luminance();
             }

@@ -263,7 +263,11 @@ struct LightTree::Builder {
   // lobes lie: the few lights far off the axis keep their peaks, instead of the cone's widest
   // light setting the bands of all (Modern Hall, 10^5 VPLs, uncapped: average cut 1056 -> 961).
   void axis_relative_lobes(size_t begin, size_t end, MirrorCone& m) const {
-    if (!(m.cos_half > -1.f)) return;  // no cone: the receivers get the peak (cos_limit -2)
+    if (!(m.cos_half > -1.f)) {  // no cone: every receiver gets the peak
+      m.cos_limit = mirror_cos_limit(m.cos_half);
+      m.lobe_off.fill(m.lobe_peak);
+      return;
+    }
     const Vec3 axis = m.axis;
     const double axis_len = std::sqrt(double(axis.x) * axis.x + double(axis.y) * axis.y + double(axis.z) * axis.z);
     thread_local std::vector<std::pair<double, size_t>> dev;  // (angle off the axis, light)
@@ -464,7 +468,6 @@ struct LightTree::Builder {
       m.cos_half = u.cos_half;
       m.lambert = a.lambert + b.lambert;
       m.lobe_peak = a.lobe_peak + b.lobe_peak;
-      m.cos_limit = mirror_cos_limit(u.cos_half);
       axis_relative_lobes(begin, end, m);
     }
   }

@@ -273,13 +273,12 @@ float glossy_node_weight(const LightTree& tree, uint32_t node, const Vec3& dir_l
   return std::min(w, (m.lambert * cos_y + lobe) * kBoundSlack);
 }
 
-namespace {
-
-// glossy_node_weight toward receiver x (the lights' box grown by the sphere radius).
 float glossy_weight(const LightTree& tree, uint32_t node, const Vec3& x, bool spheres, float cos_y) {
   const Vec3 r(spheres ? tree.radius_max(node) : 0.f);
   return glossy_node_weight(tree, node, x - tree.hi(node) - r, x - tree.lo(node) + r, cos_y);
 }
+
+namespace {
 
 float bound_impl(const ReceiverBounds& rb, const LightTree& tree, uint32_t node, bool importance) {
   if (!(tree.weight(node) > 0.f) || tree.min_depth(node) > rb.max_vpl_depth) return 0.f;

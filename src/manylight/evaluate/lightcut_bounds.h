@@ -184,6 +184,8 @@ float geometric_bound(const LightTree& tree, uint32_t node, const Vec3& x, float
 // box [dir_lo, dir_hi]; cos_y: the node's emission cosine bound toward them (1 without a cone).
 // cluster_bound uses it for one receiver, multidimensional Lightcuts for a gather cluster.
 float glossy_node_weight(const LightTree& tree, uint32_t node, const Vec3& dir_lo, const Vec3& dir_hi, float cos_y);
+// glossy_node_weight toward receiver x (the lights' box grown by the sphere radius, `spheres`).
+float glossy_weight(const LightTree& tree, uint32_t node, const Vec3& x, bool spheres, float cos_y);
 
 // Whether node is a directional node the receiver's enclosure blocks whole (the file comment's
 // "sky"): exactly zero, not a bound.
