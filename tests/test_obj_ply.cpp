@@ -339,6 +339,10 @@ TEST(ObjMesh, EverySharedObjMatchesReadmeCounts) {
       {"cornell-box-mcguire/CornellBox-Empty-Squashed.obj", 12}, {"cornell-box-mcguire/water.obj", 4900},
       {"cornell-box-bitterli/cornell-box.derived.obj", 36}, {"veach-mis/veach-mis.derived.obj", 6676},
       {"modern-hall/modern-hall.derived.obj", 31247},       {"sponza-dabrovic/sponza.obj", 66447},
+      // cornell-fog: 36 + 12 triangles (the README's row), one mesh per wall, box and light.
+      {"cornell-fog/meshes/backwall.obj", 2}, {"cornell-fog/meshes/ceiling.obj", 2}, {"cornell-fog/meshes/floor.obj", 2},
+      {"cornell-fog/meshes/leftwall.obj", 2}, {"cornell-fog/meshes/rightwall.obj", 2}, {"cornell-fog/meshes/light.obj", 2},
+      {"cornell-fog/meshes/shortbox.obj", 12}, {"cornell-fog/meshes/tallbox.obj", 12}, {"cornell-fog/meshes/fogbox.obj", 12},
   };
   size_t modern_hall_models = 0, model_files = 0, found = 0;
   for (const auto& e : fs::recursive_directory_iterator(kScenes)) {
