@@ -8,7 +8,7 @@
 #include <cstdlib>
 #include <memory>
 
-#include "integrators/instant_radiosity.h"
+#include "integrators/many_light.h"
 #include "bench_scene.h"
 #include "io/loaders.h"
 #include "manylight/evaluate/brute_force.h"

@@ -7,7 +7,7 @@
 #include <cstring>
 
 #include "core/rng.h"
-#include "integrators/instant_radiosity.h"
+#include "integrators/many_light.h"
 #include "integrators/path_tracer.h"
 #include "io/loaders.h"
 #include "core/sampling.h"
@@ -313,7 +313,7 @@ TEST(Enclosure, CullingChangesNoImageAndSavesShadowRays) {
   p.set("passes", "64", "test");
   p.set("direct", "vpl", "test");
   p.set("clamping", "0", "test");
-  InstantRadiosity ir(p);
+  ManyLightIntegrator ir(p);
   struct Case {
     Integrator* integ;
     int spp;

@@ -9,7 +9,7 @@
 
 #include "core/image.h"
 #include "image_test_util.h"
-#include "integrators/instant_radiosity.h"
+#include "integrators/many_light.h"
 #include "io/loaders.h"
 #include "manylight/evaluate/brute_force.h"
 #include "manylight/generate/random_walk.h"
@@ -32,7 +32,7 @@ Scene small_box(int size) {
 }
 
 Image render_ir(const Scene& s, ParamSet p, int spp_request, uint64_t seed, RenderStats& stats) {
-  InstantRadiosity ir(p);
+  ManyLightIntegrator ir(p);
   RenderOptions opt;
   opt.spp = ir.total_spp(spp_request, false);
   opt.seed = seed;
@@ -226,7 +226,7 @@ TEST(InstantRadiosity, BadParametersAreErrors) {
   auto make = [](const char* k, const char* v) {
     ParamSet p;
     p.set(k, v, "test");
-    return InstantRadiosity(p);
+    return ManyLightIntegrator(p);
   };
   EXPECT_THROW(make("vpls", "0"), Error);
   EXPECT_THROW(make("passes", "0"), Error);

@@ -5,7 +5,7 @@
 
 #include <functional>
 
-#include "integrators/instant_radiosity.h"
+#include "integrators/many_light.h"
 #include "integrators/path_tracer.h"
 #include "render/render_loop.h"
 #include "scene/bsdfs.h"
@@ -59,7 +59,7 @@ void expect_ir_matches_path(const Scene& s, const char* what) {
     p.set("vpls", "300", "test");
     p.set("passes", "96", "test");
     p.set("direct", direct, "test");
-    InstantRadiosity ir(p);
+    ManyLightIntegrator ir(p);
     RGB m = mean_of(s, ir, 1, 2);
     for (int c = 0; c < 3; ++c)
       EXPECT_NEAR(m[c] / ref[c], 1.0, 0.05) << what << ", direct=" << direct << ", channel " << c << ": ir " << m[c]

@@ -11,7 +11,7 @@
 
 #include "core/error.h"
 #include "core/sampling.h"
-#include "integrators/instant_radiosity.h"
+#include "integrators/many_light.h"
 #include "io/loaders.h"
 #include "lightcuts_test_util.h"
 #include "manylight/evaluate/brute_force.h"

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "integrators/instant_radiosity.h"
+#include "integrators/many_light.h"
 #include "lightcuts_test_util.h"
 #include "manylight/evaluate/lightcuts.h"
 #include "manylight/evaluate/reconstruction_cuts.h"

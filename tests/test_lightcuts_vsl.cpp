@@ -5,8 +5,7 @@
 
 #include <cstdio>
 
-#include "integrators/instant_radiosity.h"
-#include "integrators/ir_singularity.h"
+#include "integrators/many_light.h"
 #include "lightcuts_test_util.h"
 #include "render/render_loop.h"
 #include "manylight/evaluate/brute_force.h"
@@ -14,6 +13,7 @@
 #include "manylight/evaluate/lightcuts.h"
 #include "manylight/evaluate/stochastic_lightcuts.h"
 #include "manylight/kernel/vsl.h"
+#include "manylight/stages.h"
 
 using namespace ml;
 using namespace lightcuts_test;
@@ -22,13 +22,15 @@ namespace {
 
 // Radii of every size against the scene (a 2-unit box): tiny spheres, small ones, and spheres
 // the receivers sit inside; the VSLs' nodes also hold the area light's point VPLs.
-void give_radii(VPLSet& set, uint64_t seed) {
+std::vector<float> give_radii(const VPLSet& set, uint64_t seed) {
   PCG32 rng(seed, 1);
-  for (VPL& v : set.vpls) {
-    if (v.type() != VPLType::Surface) continue;
+  std::vector<float> radii(set.size(), 0.f);
+  for (size_t j = 0; j < set.size(); ++j) {
+    if (set.vpls[j].type() != VPLType::Surface) continue;
     float u = rng.next_float();
-    v.radius = u < 0.1f ? 1e-4f : 0.6f * u * u;
+    radii[j] = u < 0.1f ? 1e-4f : 0.6f * u * u;
   }
+  return radii;
 }
 
 std::vector<std::vector<uint32_t>> vpls_below(const LightTree& t) {
@@ -64,13 +66,13 @@ TEST(LightcutsVsl, ClusterBoundsHoldForSpheres) {
   // of the VSL kernel's values (visibility 1) over the node's lights against its bound.
   Scene s = mixed_scene(8);
   VPLSet set = make_vpls(s, 300, 31);
-  give_radii(set, 5);
   VSLOptions o;
   o.samples = 16;
   VSLKernel vsl(o);
+  vsl.set_radii(give_radii(set, 5));
   vsl.prepare(s, set);
   LightTree t;
-  t.build(s, set, 3);
+  t.build(s, set, 3, vsl.bounds().radii);
   ASSERT_GT(t.radius_max(t.root(LightTreeKind::Oriented)), 0.3f);
   std::vector<std::vector<uint32_t>> below = vpls_below(t);
   std::vector<Receiver> receivers = camera_receivers(s);
@@ -85,7 +87,7 @@ TEST(LightcutsVsl, ClusterBoundsHoldForSpheres) {
       for (uint32_t j : below[i]) {
         sum += vsl.eval_index(s, r, set, j).value.luminance();
         const VPL& v = set.vpls[j];
-        if (t.is_leaf(i) && v.type() == VPLType::Surface && length(v.p - r.si.p) < v.radius) ++inside;
+        if (t.is_leaf(i) && v.type() == VPLType::Surface && length(v.p - r.si.p) < vsl.radii()[j]) ++inside;
       }
       const double bound = cluster_bound(rb, t, i);
       EXPECT_LE(sum, bound * (1.0 + 1e-4) + 1e-12) << "node " << i << " kind " << to_string(t.kind(i));
@@ -106,14 +108,14 @@ TEST(LightcutsVsl, ClusterBoundsHoldForSpheres) {
 TEST(LightcutsVsl, EqualsBruteForceAtZeroThreshold) {
   Scene s = mixed_scene(12);
   VPLSet set = make_vpls(s, 800, 9);
-  give_radii(set, 6);
   VSLKernel vsl(VSLOptions{});
+  vsl.set_radii(give_radii(set, 6));
   vsl.prepare(s, set);
   LightcutsOptions o;
   o.threshold = 1e-7f;
   o.max_cut = int(set.size());
   LightcutsEvaluator lc(o);
-  lc.prepare(s, set);
+  lc.prepare(s, set, vsl.bounds());
   BruteForceEvaluator bf;
   EvalScratch scratch;
   ShadeCounts counts;
@@ -129,9 +131,8 @@ TEST(LightcutsVsl, EqualsBruteForceAtZeroThreshold) {
   }
   EXPECT_GT(n, 50u);
   EXPECT_GT(total / double(n), 1e-3);
-  // Without the radii in the VPLs the tree cannot bound spheres: refused, not wrong.
+  // Without the kernel's radii the tree cannot bound spheres: refused, not wrong.
   VPLSet points = set;
-  for (VPL& v : points.vpls) v.radius = 0.f;
   VSLKernel fixed([] { VSLOptions o; o.radius = 0.1f; return o; }());
   fixed.prepare(s, points);
   LightcutsEvaluator lc2(o);
@@ -169,23 +170,28 @@ TEST(LightcutsVsl, LightcutsAndStochasticLightcutsRenderWithVslsThroughInstantRa
   EXPECT_NEAR(ms, mb, 0.1 * mb);
 }
 
-TEST(LightcutsVsl, InstantRadiosityCopiesTheDensityRadiiIntoTheVpls) {
+TEST(LightcutsVsl, TheVslKernelHandsItsDensityRadiiToTheLightTree) {
+  // The kernel row `vsl` answers for its own radii (KernelBounds); the VPL records hold none.
   Scene s = cornell(8);
   VPLSet set = make_vpls(s, 500, 2);
   ParamSet p;
-  p.set("singularity", "vsl", "test");
-  IRSingularity sing(p, false, "lightcuts", true);
-  std::unique_ptr<VPLKernel> k = sing.make_kernel(kInfinity, kInfinity);
+  std::unique_ptr<VPLKernel> k = find_stage_row(kernel_table(), "kernel", "vsl", "test").create(p);
+  EXPECT_TRUE(k->bounds().spheres);
   k->prepare(s, set);
-  sing.attach_radii(*k, set);
-  const auto& radii = dynamic_cast<const VSLKernel&>(*k).radii();
+  const KernelBounds kb = k->bounds();
+  ASSERT_EQ(kb.radii.size(), set.size());
   size_t spheres = 0;
-  for (size_t j = 0; j < set.size(); ++j) {
-    EXPECT_EQ(set.vpls[j].radius, radii[j]);
-    spheres += radii[j] > 0.f;
-  }
+  for (size_t j = 0; j < set.size(); ++j) spheres += kb.radii[j] > 0.f;
   EXPECT_GT(spheres, set.size() / 2);
   LightTree t;
-  t.build(s, set, 1);
+  t.build(s, set, 1, kb.radii);
   EXPECT_GT(t.radius_max(t.root(LightTreeKind::Oriented)), 0.f);
+  LightTree points;
+  points.build(s, set, 1);
+  EXPECT_EQ(points.radius_max(points.root(LightTreeKind::Oriented)), 0.f);
+  // The point kernel has no radii and bounds by its G bound.
+  std::unique_ptr<VPLKernel> pk = find_stage_row(kernel_table(), "kernel", "point", "test").create(p);
+  pk->prepare(s, set);
+  EXPECT_FALSE(pk->bounds().spheres);
+  EXPECT_TRUE(pk->bounds().radii.empty());
 }

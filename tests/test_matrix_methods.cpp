@@ -9,7 +9,7 @@
 
 #include "core/image.h"
 #include "core/parallel.h"
-#include "integrators/instant_radiosity.h"
+#include "integrators/many_light.h"
 #include "lightcuts_test_util.h"
 #include "manylight/evaluate/brute_force.h"
 #include "manylight/evaluate/importance_caching.h"
@@ -338,7 +338,7 @@ TEST(MatrixMethodsIntegrator, MrcsWithEveryVplIsBruteForceIr) {
     p.set("direct", "vpl", "test");
     p.set("evaluator", evaluator, "test");
     if (std::string(evaluator) == "mrcs") p.set("clusters", "100000", "test");
-    InstantRadiosity ir(p);
+    ManyLightIntegrator ir(p);
     RenderOptions opt;
     opt.spp = ir.total_spp(1, false);
     opt.seed = 5;
@@ -375,10 +375,10 @@ TEST(MatrixMethodsIntegrator, MethodsRunAndRejectBadParameters) {
   ParamSet bad;
   bad.set("evaluator", "mrcs", "test");
   bad.set("rows", "0", "test");
-  EXPECT_THROW(InstantRadiosity{bad}, Error);
+  EXPECT_THROW(ManyLightIntegrator{bad}, Error);
   ParamSet bad2;
   bad2.set("evaluator", "lightslice", "test");
   bad2.set("clusters", "100", "test");
   bad2.set("refined", "50", "test");
-  EXPECT_THROW(InstantRadiosity{bad2}, Error);
+  EXPECT_THROW(ManyLightIntegrator{bad2}, Error);
 }

@@ -11,7 +11,7 @@
 #include <cmath>
 
 #include "core/rng.h"
-#include "integrators/instant_radiosity.h"
+#include "integrators/many_light.h"
 #include "lightcuts_test_util.h"
 #include "manylight/evaluate/gather_tree.h"
 #include "manylight/evaluate/lightcuts.h"
@@ -358,10 +358,15 @@ TEST(MultidimensionalLightcuts, MethodRowMatchesInstantRadiosityBruteForceWithTh
   // One light tree (one choice of representatives) serves every pixel, so its estimates'
   // deviations are shared and do not average out over the image, for Lightcuts as for MDLC.
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(md2.mean()[c] / ir2.mean()[c], 1.0, 0.06) << c;
-  // A parameter of another evaluator is an error, not silently ignored.
-  ParamSet bad;
-  bad.set("evaluator", "lightcuts", "test");
-  EXPECT_THROW(create_integrator("mdlc", bad), Error);
+  // A parameter of another evaluator is left unread (the command line then refuses it), and
+  // the preset's evaluator is a stage choice like any other.
+  ParamSet other;
+  other.set("reconstruction", "4", "test");
+  create_integrator("mdlc", other);
+  EXPECT_EQ(other.unused().size(), 1u);
+  ParamSet switched;
+  switched.set("evaluator", "lightcuts", "test");
+  EXPECT_NE(create_integrator("mdlc", switched)->to_string().find("evaluator: lightcuts"), std::string::npos);
   ParamSet bad_spp;
   bad_spp.set("spp", "0", "test");
   EXPECT_THROW(create_integrator("mdlc", bad_spp), Error);

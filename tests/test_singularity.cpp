@@ -11,7 +11,7 @@
 #include "core/image.h"
 #include "core/rng.h"
 #include "image_test_util.h"
-#include "integrators/instant_radiosity.h"
+#include "integrators/many_light.h"
 #include "io/loaders.h"
 #include "manylight/kernel/point_vpl.h"
 #include "manylight/kernel/vsl.h"
@@ -57,7 +57,7 @@ Scene kernel_scene() {
 }
 
 Image render_ir(const Scene& s, ParamSet p, uint64_t seed, RenderStats& stats) {
-  InstantRadiosity ir(p);
+  ManyLightIntegrator ir(p);
   RenderOptions opt;
   opt.spp = ir.total_spp(1, false);
   opt.seed = seed;
@@ -231,27 +231,27 @@ ParamSet params(std::initializer_list<std::pair<const char*, const char*>> kv) {
 TEST(Vsl, IrReadsItsParameters) {
   // Every singularity parameter given is read (none reported as unused).
   ParamSet p = params({{"singularity", "vsl"}, {"vsl_radius", "0.1"}, {"vsl_samples", "8"}});
-  InstantRadiosity a(p);
+  ManyLightIntegrator a(p);
   EXPECT_TRUE(p.unused().empty()) << p.unused().front();
   ParamSet q = params({{"singularity", "compensate"}, {"clamp", "1"}, {"compensation_depth", "3"}});
-  InstantRadiosity b(q);
+  ManyLightIntegrator b(q);
   EXPECT_TRUE(q.unused().empty()) << q.unused().front();
 }
 
 TEST(Vsl, IrOptionsAreChecked) {
   ParamSet p = params({{"singularity", "vsl"}, {"evaluator", "lightcuts"}});  // sphere bounds in the light tree
-  EXPECT_NO_THROW(InstantRadiosity{p});
+  EXPECT_NO_THROW(ManyLightIntegrator{p});
   ParamSet q = params({{"singularity", "vsl"}, {"clamp", "5"}});
-  EXPECT_THROW(InstantRadiosity{q}, Error);
+  EXPECT_THROW(ManyLightIntegrator{q}, Error);
   ParamSet r = params({{"singularity", "compensate"}});  // no bound
-  EXPECT_THROW(InstantRadiosity{r}, Error);
+  EXPECT_THROW(ManyLightIntegrator{r}, Error);
   ParamSet t = params({{"singularity", "blur"}});
-  EXPECT_THROW(InstantRadiosity{t}, Error);
+  EXPECT_THROW(ManyLightIntegrator{t}, Error);
   // Whole-image evaluators shade no single receiver.
   ParamSet u = params({{"singularity", "compensate"}, {"clamp", "1"}, {"evaluator", "mrcs"}});
-  EXPECT_THROW(InstantRadiosity{u}, Error);
+  EXPECT_THROW(ManyLightIntegrator{u}, Error);
   ParamSet v = params({{"singularity", "vsl"}, {"vsl_samples", "0"}});
-  EXPECT_THROW(InstantRadiosity{v}, Error);
+  EXPECT_THROW(ManyLightIntegrator{v}, Error);
 }
 
 TEST(Vsl, IrWithVslsRendersTheCornellBoxEnergy) {

@@ -13,7 +13,7 @@
 #include "core/image.h"
 #include "core/parallel.h"
 #include "image_test_util.h"
-#include "integrators/instant_radiosity.h"
+#include "integrators/many_light.h"
 #include "io/loaders.h"
 #include "manylight/compensate/local_vpls.h"
 #include "manylight/compensate/screen_space.h"
@@ -47,7 +47,7 @@ Image render(const Scene& s, const char* clamp, const char* singularity, RenderS
   p.set("clamp", clamp, "test");
   if (singularity) p.set("singularity", singularity, "test");
   if (extra_key) p.set(extra_key, extra_value, "test");
-  InstantRadiosity ir(p);
+  ManyLightIntegrator ir(p);
   EXPECT_TRUE(p.unused().empty());
   RenderOptions opt;
   opt.spp = ir.total_spp(1, false);
@@ -197,7 +197,7 @@ TEST(LocalVpls, BadParametersAreErrors) {
   auto make = [](std::vector<std::pair<const char*, const char*>> kv) {
     ParamSet p;
     for (auto& [k, v] : kv) p.set(k, v, "test");
-    return InstantRadiosity(p);
+    return ManyLightIntegrator(p);
   };
   EXPECT_THROW(make({{"singularity", "local"}, {"local_vpls", "0"}}), Error);
   EXPECT_THROW(make({{"singularity", "local"}, {"local_tile", "0"}}), Error);

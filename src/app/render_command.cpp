@@ -13,6 +13,7 @@
 #include "core/image.h"
 #include "core/parallel.h"
 #include "io/loaders.h"
+#include "manylight/stages.h"
 #include "render/regions.h"
 #include "render/render_loop.h"
 
@@ -34,7 +35,13 @@ void add_render_options(CLI::App& app, RenderArgs& a) {
   app.add_option("--clamp", a.clamp, "many-light methods: bound b of the geometry term, or 'none' (= -p clamp=B)");
   app.add_option("--passes", a.passes, "many-light methods: independent VPL sets, averaged (= -p passes=K)");
   app.add_option("--singularity", a.singularity,
-                 "many-light methods: clamp|compensate|screen-space|local|vsl (= -p singularity=...)");
+                 "many-light methods: clamp|compensate|screen-space|local|vsl, a shorthand for --kernel / "
+                 "--compensation (= -p singularity=...)");
+  app.add_option("--generator", a.generator, "many-light stage: which VPLs exist (see `manylight methods`; = -p generator=...)");
+  app.add_option("--kernel", a.kernel, "many-light stage: what one VPL sends to a receiver (= -p kernel=...)");
+  app.add_option("--evaluator", a.evaluator, "many-light stage: which matrix entries are computed (= -p evaluator=...)");
+  app.add_option("--compensation", a.compensation,
+                 "many-light stage: what restores the bounded kernel's loss (= -p compensation=...)");
   app.add_option("--threshold", a.threshold,
                  "lightcuts, mdlc: refine until every cluster's error bound is below this fraction of the total "
                  "(= -p threshold=T; default 0.02)");
@@ -127,7 +134,9 @@ int run_render(const RenderArgs& a) {
   std::string scene_method = method_for_scene_integrator(scene.integrator.type, mapping);
   if (a.method.empty() || a.method == scene_method)
     for (const auto& w : mapping.list()) scene.warnings.add("{}", w);
-  std::string method = a.method.empty() ? scene_method : a.method;
+  // A stage named without a method: the scene's many-light method, else the `ir` preset.
+  const bool stage_given = !a.generator.empty() || !a.kernel.empty() || !a.evaluator.empty() || !a.compensation.empty();
+  std::string method = !a.method.empty() ? a.method : (stage_given && scene_method == "path" ? "ir" : scene_method);
   ParamSet params;
   if (method == scene_method) {
     std::string origin = fmt::format("{} <integrator type=\"{}\">", scene.source, scene.integrator.type);
@@ -140,6 +149,10 @@ int run_render(const RenderArgs& a) {
   if (!a.singularity.empty()) params.set("singularity", a.singularity, "--singularity");
   if (!a.threshold.empty()) params.set("threshold", a.threshold, "--threshold");
   if (!a.max_cut.empty()) params.set("max_cut", a.max_cut, "--max-cut");
+  if (!a.generator.empty()) params.set("generator", a.generator, "--generator");
+  if (!a.kernel.empty()) params.set("kernel", a.kernel, "--kernel");
+  if (!a.evaluator.empty()) params.set("evaluator", a.evaluator, "--evaluator");
+  if (!a.compensation.empty()) params.set("compensation", a.compensation, "--compensation");
   for (const auto& p : a.params) {
     auto [k, v] = split_define(p, "-p");
     params.set(k, v, "-p");
@@ -207,7 +220,18 @@ int run_regions(const std::string& path, const std::vector<std::string>& defines
 }
 
 int run_methods() {
-  for (const auto& e : integrator_table()) std::printf("%-24s %s\n", e.name, e.description);
+  std::printf("methods (--method; the many-light ones are presets: generator x kernel x evaluator x compensation):\n");
+  for (const auto& e : integrator_table()) {
+    std::printf("  %-22s %s\n", e.name, e.description);
+    if (!e.stages.empty()) std::printf("  %-22s   = %s\n", "", e.stages.c_str());
+  }
+  std::printf("\nmany-light parameters (every preset): passes (1), direct (nee|vpl; the preset's), max_depth (-1), "
+              "specular_depth (8), singularity (clamp|vsl|compensate|screen-space|local: a shorthand for the "
+              "kernel and compensation)\n\n");
+  std::printf("%s\n", describe_stage_table(generator_table(), "generators (--generator)").c_str());
+  std::printf("%s\n", describe_stage_table(kernel_table(), "kernels (--kernel)").c_str());
+  std::printf("%s\n", describe_stage_table(evaluator_table(), "evaluators (--evaluator)").c_str());
+  std::printf("%s", describe_stage_table(compensation_table(), "compensations (--compensation)").c_str());
   return 0;
 }
 

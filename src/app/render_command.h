@@ -20,6 +20,7 @@ struct RenderArgs {
   std::vector<std::string> params;   // -p name=value, method parameters
   std::string vpls, clamp, passes, singularity;  // shorthands for -p vpls=... clamp=... passes=... singularity=...
   std::string threshold, max_cut;                // and for -p threshold=... max_cut=... (cut-based methods)
+  std::string generator, kernel, evaluator, compensation;  // the stages (= -p generator=... and so on)
   std::string stats_json, reference;
   bool quiet = false, verbose = false;
   float exposure = 0;

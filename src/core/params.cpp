@@ -64,4 +64,10 @@ std::vector<std::string> ParamSet::unused() const {
   return out;
 }
 
+int get_count_param(const ParamSet& p, const std::string& name, int def, int min) {
+  int v = p.get_int(name, def);
+  if (v < min) fail("{}: parameter '{}' = {} must be at least {}", p.origin(name), name, v, min);
+  return v;
+}
+
 }  // namespace ml

@@ -30,4 +30,7 @@ class ParamSet {
   mutable std::set<std::string> used_;
 };
 
+// p.get_int(name, def), refused with an error naming its origin when below `min`.
+int get_count_param(const ParamSet& p, const std::string& name, int def, int min);
+
 }  // namespace ml

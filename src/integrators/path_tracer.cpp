@@ -3,7 +3,7 @@
 #include <fmt/format.h>
 
 #include "core/error.h"
-#include "integrators/direct_lighting.h"
+#include "render/direct_lighting.h"
 #include "render/pixel_loop.h"
 
 namespace ml {

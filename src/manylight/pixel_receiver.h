@@ -1,7 +1,7 @@
 // The receiver seen through a pixel's centre (pinhole / lens centre): what tests, benchmarks
 // and screen-space tools use when they want one deterministic receiver per pixel.
 #pragma once
-#include "manylight/receiver.h"
+#include "render/receiver.h"
 #include "scene/scene.h"
 
 namespace ml {

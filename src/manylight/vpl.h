@@ -1,5 +1,6 @@
 // The virtual point light record (§3.2 of the report): what a light-path vertex leaves
-// behind so that it can light any receiver later. 48 bytes, so 10^6 VPLs take 48 MB.
+// behind so that it can light any receiver later. 48 bytes, so 10^6 VPLs take 48 MB. A
+// kernel's own per-VPL data (a virtual spherical light's radius) stays in the kernel.
 //
 // A VPL lights a receiver x through one of four kernels, chosen by `type`:
 //   Surface     light-path vertex on a surface: Φ f_y(wi_y, y→x) G(x,y) f_x (Eq. 8)
@@ -53,7 +54,6 @@ struct VPL {
   RGB flux;            // Surface: Φ arriving; Oriented: 1/pdf; Directional: irradiance; LightRef: 1
   Vec2 uv;             // Surface: texture coordinates for the BSDF at the VPL
   uint32_t index_type = 0;  // low 24 bits: BSDF index (Surface) or light index; high 8: VPLType
-  float radius = 0;    // for virtual spherical lights (§5.4); 0 = a point
   uint32_t depth = 0;  // light-path vertex index (0 = on the light): max_depth filtering, stats
 
   VPLType type() const { return VPLType(index_type >> 24); }
@@ -62,7 +62,7 @@ struct VPL {
   Vec3 normal() const { return decode_octahedral(n_oct); }
   Vec3 incident() const { return decode_octahedral(wi_oct); }
 };
-static_assert(sizeof(VPL) == 52, "keep the VPL record compact");
+static_assert(sizeof(VPL) == 48, "keep the VPL record compact");
 
 struct VPLSet {
   std::vector<VPL> vpls;

@@ -45,11 +45,14 @@ class Integrator {
 std::unique_ptr<Integrator> create_integrator(const std::string& name, const ParamSet& params);
 std::vector<std::string> integrator_names();
 
-// One row per method in integrators/integrator_table.cpp: name, description, factory.
+// One row per method in integrators/integrator_table.cpp: name, description, factory, and
+// for the many-light presets the stages they choose ("generator x kernel x evaluator x
+// compensation, direct"; empty for methods of their own).
 struct IntegratorInfo {
   const char* name;
   const char* description;
-  std::unique_ptr<Integrator> (*create)(const ParamSet& params);
+  std::function<std::unique_ptr<Integrator>(const ParamSet& params)> create;
+  std::string stages;
 };
 const std::vector<IntegratorInfo>& integrator_table();
 

@@ -1,9 +1,12 @@
 #include "manylight/compensate/local_vpls.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
 
+#include "core/error.h"
 #include "core/parallel.h"
 #include "manylight/compensate/screen_space.h"
 
@@ -86,6 +89,69 @@ std::vector<RGB> local_vpl_compensation(const Scene& scene, const std::vector<co
   counts.local_vpls += made.load();
   counts.contributions += pairs.load();
   return comp;
+}
+
+namespace {
+
+// Local VPLs over the image grid: the source at a local VPL's surface is the bounded solution
+// there, the evaluator's VPL light at a fresh receiver plus its own direct light.
+class LocalVplStage final : public Compensation {
+ public:
+  LocalVplStage(int tile, int local_vpls) : tile_(tile), local_vpls_(local_vpls) {}
+  CompensationScope scope() const override { return CompensationScope::Image; }
+  void prepare(const Scene&, const VPLKernel& kernel, bool direct_as_vpls) override {
+    g_bound_ = kernel.bounds().g_bound;
+    direct_as_vpls_ = direct_as_vpls;
+  }
+  void compensate_image(const Scene& scene, const ImageGrid& grid, const std::vector<RGB>&, const VPLSet& vpls,
+                        const VPLKernel& kernel, const VPLEvaluator& evaluator, uint64_t sample_seed,
+                        std::vector<RGB>& out, RenderStats& stats) override {
+    std::vector<const Receiver*> rec(grid.size(), nullptr);
+    for (size_t p = 0; p < grid.size(); ++p)
+      if (grid.valid[p]) rec[p] = &grid.receivers[p];
+    LocalVplOptions o;
+    o.g_bound = g_bound_;
+    o.tile = tile_;
+    o.local_vpls = local_vpls_;
+    auto src = [&](const SurfaceInteraction& si, const Vec3& wo, Sampler& sampler, LocalCounts& lc) {
+      thread_local EvalScratch scratch;
+      Receiver ry{si, si.to_local(wo), BSDFContext{si.uv, TransportMode::Radiance}};
+      prepare_receiver(ry);
+      ShadeCounts sc;
+      RGB vpl = evaluator.shade(scene, ry, vpls, kernel, scratch, sc);
+      lc.shadow_rays += sc.shadow_rays;
+      return bounded_source(scene, si, ry, vpl, direct_as_vpls_, sampler, lc);
+    };
+    LocalVplCounts c;
+    out = local_vpl_compensation(scene, rec, grid.width, grid.height, o, sample_seed, src, c, stats);
+    stats.values["local_vpls"] += double(c.local_vpls);
+    stats.values["local_vpl_contributions"] += double(c.contributions);
+  }
+  std::string incompatibility(const StagePipeline& p) const override { return bound_restoring_incompatibility(p, false, true); }
+  std::string to_string() const override {
+    return fmt::format("local VPLs ({} per {}x{} tile)", local_vpls_, tile_, tile_);
+  }
+
+ private:
+  int tile_, local_vpls_;
+  float g_bound_ = kInfinity;
+  bool direct_as_vpls_ = false;
+};
+
+}  // namespace
+
+std::vector<StageParam> local_vpl_params() {
+  const LocalVplOptions d;
+  return {{"local_tile", fmt::format("{}", d.tile), "tile edge in pixels"},
+          {"local_vpls", fmt::format("{}", d.local_vpls), "camera paths (local VPL tries) per tile"}};
+}
+
+std::unique_ptr<Compensation> create_local_vpl_compensation(const ParamSet& p) {
+  const LocalVplOptions d;
+  const int tile = p.get_int("local_tile", d.tile), n = p.get_int("local_vpls", d.local_vpls);
+  if (tile < 1 || tile > 256) fail("{}: parameter 'local_tile' = {} must be in [1, 256] pixels", p.origin("local_tile"), tile);
+  if (n < 1 || n > (1 << 20)) fail("{}: parameter 'local_vpls' = {} must be in [1, 2^20]", p.origin("local_vpls"), n);
+  return std::make_unique<LocalVplStage>(tile, n);
 }
 
 }  // namespace ml

@@ -37,9 +37,11 @@
 #include <vector>
 
 #include "core/rng.h"
-#include "manylight/receiver.h"
+#include "render/receiver.h"
 #include "render/stats.h"
 #include "scene/scene.h"
+#include "manylight/compensate/compensation.h"
+#include <memory>
 
 namespace ml {
 
@@ -64,5 +66,9 @@ using LocalSourceFn = std::function<RGB(const SurfaceInteraction& si, const Vec3
 std::vector<RGB> local_vpl_compensation(const Scene& scene, const std::vector<const Receiver*>& receivers, int w,
                                         int h, const LocalVplOptions& o, uint64_t seed, const LocalSourceFn& source,
                                         LocalVplCounts& counts, RenderStats& stats);
+
+// The compensation row `local`: local_tile, local_vpls.
+std::unique_ptr<Compensation> create_local_vpl_compensation(const ParamSet& params);
+std::vector<StageParam> local_vpl_params();
 
 }  // namespace ml

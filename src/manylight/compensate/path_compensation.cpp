@@ -3,7 +3,7 @@
 #include <fmt/format.h>
 
 #include "core/error.h"
-#include "integrators/direct_lighting.h"
+#include "render/direct_lighting.h"
 
 namespace ml {
 
@@ -61,6 +61,52 @@ RGB PathCompensation::level(const Scene& scene, const Receiver& r, const VPLSet&
 
 std::string PathCompensation::to_string() const {
   return fmt::format("path-traced bias compensation (Kollig & Keller 2004; bound {}, depth {})", o_.g_bound, o_.depth);
+}
+
+namespace {
+
+// The stage around PathCompensation: b comes from the kernel of the pass.
+class PathCompensationStage final : public Compensation {
+ public:
+  explicit PathCompensationStage(int depth) : depth_(depth) {}
+  CompensationScope scope() const override { return CompensationScope::Receiver; }
+  void prepare(const Scene&, const VPLKernel& kernel, bool direct_as_vpls) override {
+    CompensationOptions o;
+    o.g_bound = kernel.bounds().g_bound;
+    o.depth = depth_;
+    o.direct_as_vpls = direct_as_vpls;
+    if (!impl_ || impl_->options().g_bound != o.g_bound || impl_->options().direct_as_vpls != direct_as_vpls)
+      impl_ = std::make_unique<PathCompensation>(o);
+  }
+  RGB compensate(const Scene& scene, const Receiver& r, const VPLSet& vpls, const VPLKernel& kernel,
+                 const VPLEvaluator& evaluator, Sampler& sampler, LocalCounts& counts,
+                 ShadeCounts& shade) const override {
+    return impl_->estimate(scene, r, vpls, kernel, evaluator, sampler, counts, shade);
+  }
+  std::string incompatibility(const StagePipeline& p) const override {
+    return bound_restoring_incompatibility(p, true, false);
+  }
+  std::string to_string() const override {
+    return impl_ ? impl_->to_string() : fmt::format("path-traced bias compensation (depth {})", depth_);
+  }
+
+ private:
+  int depth_;
+  std::unique_ptr<PathCompensation> impl_;
+};
+
+}  // namespace
+
+std::vector<StageParam> path_compensation_params() {
+  return {{"compensation_depth", fmt::format("{}", CompensationOptions{}.depth),
+           "recursion levels of the residual (the only bias left)"}};
+}
+
+std::unique_ptr<Compensation> create_path_compensation(const ParamSet& p) {
+  const int depth = p.get_int("compensation_depth", CompensationOptions{}.depth);
+  if (depth < 1 || depth > 64)
+    fail("{}: parameter 'compensation_depth' = {} must be in [1, 64]", p.origin("compensation_depth"), depth);
+  return std::make_unique<PathCompensationStage>(depth);
 }
 
 }  // namespace ml

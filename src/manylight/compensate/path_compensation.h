@@ -16,6 +16,9 @@
 // Compensation restores the G bound only: a contribution clamp on the kernel stays biased.
 #pragma once
 #include "core/rng.h"
+#include <memory>
+
+#include "manylight/compensate/compensation.h"
 #include "manylight/evaluate/evaluator.h"
 #include "manylight/kernel/kernel.h"
 #include "render/stats.h"
@@ -44,5 +47,9 @@ class PathCompensation {
             const VPLEvaluator& evaluator, Sampler& sampler, LocalCounts& counts, ShadeCounts& shade, int lvl) const;
   CompensationOptions o_;
 };
+
+// The compensation row `path`: compensation_depth.
+std::unique_ptr<Compensation> create_path_compensation(const ParamSet& params);
+std::vector<StageParam> path_compensation_params();
 
 }  // namespace ml

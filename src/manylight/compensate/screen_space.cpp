@@ -1,10 +1,14 @@
 #include "manylight/compensate/screen_space.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
 
+#include "core/error.h"
 #include "core/parallel.h"
+#include "core/rng.h"
 
 namespace ml {
 
@@ -222,6 +226,96 @@ std::vector<RGB> screen_space_compensation(const std::vector<const Receiver*>& r
   counts.pair_evals += pairs.load();
   counts.group_evals += groups.load();
   return total;
+}
+
+namespace {
+
+// Screen-space compensation over the image grid: the pixels seen directly become the sources
+// (ScreenPoint) of the T_r series, each with its footprint on its tangent plane.
+class ScreenSpaceStage final : public Compensation {
+ public:
+  explicit ScreenSpaceStage(int iterations) : iterations_(iterations) {}
+  CompensationScope scope() const override { return CompensationScope::Image; }
+  void prepare(const Scene&, const VPLKernel& kernel, bool direct_as_vpls) override {
+    g_bound_ = kernel.bounds().g_bound;
+    direct_as_vpls_ = direct_as_vpls;
+  }
+  void compensate_image(const Scene& scene, const ImageGrid& grid, const std::vector<RGB>& vpl_light, const VPLSet&,
+                        const VPLKernel&, const VPLEvaluator&, uint64_t sample_seed, std::vector<RGB>& out,
+                        RenderStats& stats) override {
+    const int w = grid.width, h = grid.height;
+    const size_t n = grid.size();
+    std::vector<const Receiver*> rec(n, nullptr);
+    std::vector<ScreenPoint> points(n);
+    const Vec3 eye = scene.camera.position();
+    parallel_for(size_t(h), 1, [&](size_t y0, size_t y1) {
+      LocalCounts lc;
+      for (size_t p = y0 * size_t(w); p < y1 * size_t(w); ++p) {
+        if (!grid.valid[p]) continue;
+        const Receiver& r = grid.receivers[p];
+        rec[p] = &r;
+        // A source only where the camera sees the receiver directly: through delta bounces
+        // the pixel's footprint is not the surface's.
+        const Ray& ray = grid.rays[p];
+        const Vec3 hit = ray.o + ray.d * r.si.t;
+        if (length(hit - r.si.p) > 1e-3f * (1.f + r.si.t)) continue;
+        const Vec2 fp = grid.film[p];
+        // The pixel's footprint: the rays through its edge midpoints met with the tangent plane.
+        auto on_plane = [&](float dx, float dy) {
+          Ray q = scene.camera.generate_ray(Vec2(fp.x + dx, fp.y + dy), Vec2(0.5f, 0.5f));
+          return q.o + q.d * (dot(r.si.p - q.o, r.si.ng) / dot(q.d, r.si.ng));
+        };
+        Ray rx = scene.camera.generate_ray(Vec2(fp.x + 1.f, fp.y), Vec2(0.5f, 0.5f));
+        Ray ry = scene.camera.generate_ray(Vec2(fp.x, fp.y + 1.f), Vec2(0.5f, 0.5f));
+        Ray rc = scene.camera.generate_ray(fp, Vec2(0.5f, 0.5f));
+        const float omega = std::abs(dot(cross(rx.d - rc.d, ry.d - rc.d), rc.d));  // pixel solid angle
+        Sampler src_sampler(hash_combine(sample_seed, p), 1);
+        ScreenPoint& sp = points[p];
+        sp.p = r.si.p;
+        sp.n = r.wo.z >= 0.f ? r.si.ns() : -r.si.ns();
+        sp.area = screen_pixel_area(eye, r.si.p, r.si.ng, omega);  // |cos| clamped at grazing angles
+        sp.e1 = on_plane(0.5f, 0.f) - on_plane(-0.5f, 0.f);
+        sp.e2 = on_plane(0.f, 0.5f) - on_plane(0.f, -0.5f);
+        const float par = length(cross(sp.e1, sp.e2));
+        if (std::isfinite(par) && par > 0.f && sp.area > 0.f) {
+          const float k = std::sqrt(std::min(1.f, sp.area / par));  // the same clamp on the footprint
+          sp.e1 = sp.e1 * k;
+          sp.e2 = sp.e2 * k;
+          sp.area = par * k * k;
+        } else {
+          sp.e1 = sp.e2 = Vec3(0.f, 0.f, 0.f);  // no footprint: the disk rule
+        }
+        sp.source = bounded_source(scene, r.si, r, vpl_light[p], direct_as_vpls_, src_sampler, lc);
+      }
+      lc.flush(stats);
+    });
+    ScreenSpaceOptions o;
+    o.g_bound = g_bound_;
+    o.iterations = iterations_;
+    ScreenSpaceCounts c;
+    out = screen_space_compensation(rec, points, w, h, o, c);
+    stats.values["ss_pair_evals"] += double(c.pair_evals);
+    stats.values["ss_group_evals"] += double(c.group_evals);
+  }
+  std::string incompatibility(const StagePipeline& p) const override { return bound_restoring_incompatibility(p, false, true); }
+  std::string to_string() const override { return fmt::format("screen-space compensation ({} iterations)", iterations_); }
+
+ private:
+  int iterations_;
+  float g_bound_ = kInfinity;
+  bool direct_as_vpls_ = false;
+};
+
+}  // namespace
+
+std::vector<StageParam> screen_space_params() {
+  return {{"ss_iterations", fmt::format("{}", ScreenSpaceOptions{}.iterations), "terms of the T_r series gathered over the screen"}};
+}
+
+std::unique_ptr<Compensation> create_screen_space_compensation(const ParamSet& p) {
+  const int it = p.get_int("ss_iterations", ScreenSpaceOptions{}.iterations);
+  if (it < 1 || it > 16) fail("{}: parameter 'ss_iterations' = {} must be in [1, 16]", p.origin("ss_iterations"), it);
+  return std::make_unique<ScreenSpaceStage>(it);
 }
 
 }  // namespace ml

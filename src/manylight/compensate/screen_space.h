@@ -46,7 +46,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "manylight/receiver.h"
+#include "render/receiver.h"
+#include "manylight/compensate/compensation.h"
+#include <memory>
 
 namespace ml {
 
@@ -90,5 +92,9 @@ float screen_pixel_area(const Vec3& eye, const Vec3& p, const Vec3& ng, float om
 std::vector<RGB> screen_space_compensation(const std::vector<const Receiver*>& receivers,
                                            const std::vector<ScreenPoint>& points, int w, int h,
                                            const ScreenSpaceOptions& o, ScreenSpaceCounts& counts);
+
+// The compensation row `screen-space`: ss_iterations.
+std::unique_ptr<Compensation> create_screen_space_compensation(const ParamSet& params);
+std::vector<StageParam> screen_space_params();
 
 }  // namespace ml

@@ -1,4 +1,6 @@
 #include "manylight/evaluate/brute_force.h"
+#include <fmt/format.h>
+#include "core/error.h"
 
 namespace ml {
 
@@ -26,6 +28,12 @@ RGB BruteForceEvaluator::shade(const Scene& scene, const Receiver& r, const VPLS
     }
   }
   return sum;
+}
+
+std::vector<StageParam> brute_force_params() { return {}; }
+
+std::unique_ptr<VPLEvaluator> create_brute_force_evaluator(const ParamSet&) {
+  return std::make_unique<BruteForceEvaluator>();
 }
 
 }  // namespace ml

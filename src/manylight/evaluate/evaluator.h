@@ -1,38 +1,25 @@
-// The evaluate stage (DESIGN.md): which entries of the many-light matrix are computed for a
-// receiver. Brute force computes them all (Eq. 8); Lightcuts, MRCS and the others pick fewer.
+// The evaluate stage (DESIGN.md, §6 of the report): which entries of the many-light matrix
+// are computed. Brute force computes them all (Eq. 8); Lightcuts, MRCS and the others pick
+// fewer. An evaluator shades at one of three scopes, and the receiver pass
+// (render/receiver_pass.h) hands it receivers accordingly:
+//   Receiver    one receiver at a time: shade()            (brute force, Lightcuts, SLC)
+//   PixelGroup  all receiver samples of one pixel: shade_group()            (MDLC, §6.5)
+//   Image       every receiver of one sample index of the image: shade_image()
+//               (reconstruction cuts, MRCS, LightSlice, importance caching)
+// The rows that name them are in evaluator_table.cpp.
 #pragma once
 #include <algorithm>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "accel/accel.h"
 #include "manylight/kernel/kernel.h"
+#include "render/image_grid.h"
+#include "render/shade_counts.h"
 #include "render/stats.h"
 
 namespace ml {
-
-struct ShadeCounts {
-  uint64_t shadow_rays = 0;
-  double bounded_luminance = 0;    // what the image got from visible VPLs
-  double unbounded_luminance = 0;  // what it would have got with no bound
-  // Cut-based evaluators (Lightcuts, §6.2): clusters in the cuts, summed over receivers, and the
-  // largest cut. `receivers` is counted by the caller of shade() (one per call).
-  uint64_t cut_size = 0;
-  uint64_t max_cut_size = 0;
-  // Reconstruction cuts: clusters discarded because every nearby sample saw them occluded.
-  uint64_t discarded_clusters = 0;
-  uint64_t receivers = 0;
-  // Adds o's counters (receivers included; max_cut_size as a maximum).
-  void add(const ShadeCounts& o) {
-    shadow_rays += o.shadow_rays;
-    bounded_luminance += o.bounded_luminance;
-    unbounded_luminance += o.unbounded_luminance;
-    cut_size += o.cut_size;
-    max_cut_size = std::max(max_cut_size, o.max_cut_size);
-    discarded_clusters += o.discarded_clusters;
-    receivers += o.receivers;
-  }
-};
 
 // Per-thread scratch memory, reused across receivers so the hot loop never allocates.
 struct EvalScratch {
@@ -46,13 +33,32 @@ struct EvalScratch {
 class VPLEvaluator {
  public:
   virtual ~VPLEvaluator() = default;
-  // Called once per VPL set (a pass), before any shade().
-  virtual void prepare(const Scene& scene, const VPLSet& vpls) { (void)scene; (void)vpls; }
+  virtual EvalScope scope() const { return EvalScope::Receiver; }
+  // Called once per VPL set (a pass), before any shading, with the bound data of the kernel
+  // prepared with that set (sphere radii for the light tree; default: every VPL a point).
+  virtual void prepare(const Scene& scene, const VPLSet& vpls, const KernelBounds& bounds = {}) {
+    (void)scene;
+    (void)vpls;
+    (void)bounds;
+  }
+  // EvalScope::Receiver: the VPL light reflected at r toward r.wo.
   virtual RGB shade(const Scene& scene, const Receiver& r, const VPLSet& vpls, const VPLKernel& kernel,
-                    EvalScratch& scratch, ShadeCounts& counts) const = 0;
+                    EvalScratch& scratch, ShadeCounts& counts) const;
+  // EvalScope::PixelGroup: the sum over samples i and VPLs j of weight_i M(i, j) V(i, j).
+  virtual RGB shade_group(const Scene& scene, const std::vector<GatherSample>& samples, const VPLSet& vpls,
+                          const VPLKernel& kernel, ShadeCounts& counts) const;
+  // EvalScope::Image: out[p] = the VPL light at grid.receivers[p] for every valid p (0
+  // elsewhere). May keep state between the sample indices of a pass (not thread-safe).
+  // stats: seconds of the method's phases, under names starting with the method's name.
+  virtual void shade_image(const Scene& scene, const ImageGrid& grid, const VPLSet& vpls, const VPLKernel& kernel,
+                           const ImageSample& sample, std::vector<RGB>& out, ShadeCounts& counts, RenderStats& stats);
+  // Receiver samples per pixel in one pass (= one VPL set), given --spp when `explicit_request`.
+  virtual int spp_per_pass(int requested, bool explicit_request) const { return explicit_request ? requested : 1; }
+  // Whether cluster bounds hold for sphere kernels (virtual spherical lights).
+  virtual bool supports_spheres() const { return true; }
   virtual std::string to_string() const = 0;
-  // Method figures of the last prepare() (light-tree build time and size, ...), as
-  // RenderStats::values.
+  // Method figures (light-tree build time and size, ...), as RenderStats::values; called
+  // after each pass.
   virtual void add_stats(RenderStats& stats) const { (void)stats; }
 };
 

@@ -171,4 +171,19 @@ void ImportanceCachingEvaluator::shade_all(const Scene& scene, const ImageReceiv
   stats.values["importance_caching_caches"] = double(nc);
 }
 
+std::vector<StageParam> importance_caching_params() {
+  const ImportanceCachingOptions d;
+  return {{"caches", fmt::format("{}", d.caches), "cache points with full rows of the matrix"},
+          {"samples", fmt::format("{}", d.samples), "VPLs sampled per receiver"},
+          {"cache_neighbors", fmt::format("{}", d.cache_neighbors), "nearest caches whose distributions a receiver uses"}};
+}
+
+std::unique_ptr<VPLEvaluator> create_importance_caching_evaluator(const ParamSet& p) {
+  ImportanceCachingOptions o;
+  o.caches = get_count_param(p, "caches", o.caches, 1);
+  o.samples = get_count_param(p, "samples", o.samples, 1);
+  o.cache_neighbors = get_count_param(p, "cache_neighbors", o.cache_neighbors, 1);
+  return std::make_unique<ImportanceCachingEvaluator>(o);
+}
+
 }  // namespace ml

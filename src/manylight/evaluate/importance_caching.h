@@ -16,7 +16,9 @@
 // Stats: seconds "importance_caching_caches", "importance_caching_render"; values
 // "importance_caching_caches".
 #pragma once
+#include <memory>
 #include "manylight/evaluate/matrix_evaluator.h"
+#include "manylight/stages.h"
 
 namespace ml {
 
@@ -36,5 +38,9 @@ class ImportanceCachingEvaluator final : public MatrixEvaluator {
  private:
   ImportanceCachingOptions o_;
 };
+
+// The evaluator row `importance-caching`: caches, samples, cache_neighbors.
+std::unique_ptr<VPLEvaluator> create_importance_caching_evaluator(const ParamSet& params);
+std::vector<StageParam> importance_caching_params();
 
 }  // namespace ml

@@ -28,12 +28,12 @@ std::string LightTreeStats::to_string() const {
                      build_seconds);
 }
 
-TreeLight classify_vpl(const Scene& scene, const VPL& v, uint32_t index) {
+TreeLight classify_vpl(const Scene& scene, const VPL& v, uint32_t index, float radius) {
   TreeLight t;
   t.vpl = index;
   t.depth = v.depth;
   t.p = v.p;
-  if (v.type() == VPLType::Surface) t.radius = std::max(0.f, v.radius);
+  if (v.type() == VPLType::Surface) t.radius = std::max(0.f, radius);
   switch (v.type()) {
     case VPLType::Surface: {
       if (v.index() >= scene.bsdfs.size()) fail("light tree: VPL {} names BSDF {} of {}", index, v.index(), scene.bsdfs.size());
@@ -482,12 +482,15 @@ void LightTree::resize(size_t n) {
   mirror_.clear();
 }
 
-void LightTree::build(const Scene& scene, const VPLSet& vpls, uint64_t seed) {
+void LightTree::build(const Scene& scene, const VPLSet& vpls, uint64_t seed, std::span<const float> radii) {
   Timer timer;
   if (vpls.size() >= size_t(kNone) / 2) fail("light tree: {} VPLs are more than a tree can index", vpls.size());
+  if (!radii.empty() && radii.size() != vpls.size())
+    fail("light tree: {} radii for {} VPLs (the kernel was prepared with another set)", radii.size(), vpls.size());
   std::vector<TreeLight> lights(vpls.size());
   parallel_for(vpls.size(), 4096, [&](size_t b, size_t e) {
-    for (size_t i = b; i < e; ++i) lights[i] = classify_vpl(scene, vpls.vpls[i], uint32_t(i));
+    for (size_t i = b; i < e; ++i)
+      lights[i] = classify_vpl(scene, vpls.vpls[i], uint32_t(i), radii.empty() ? 0.f : radii[i]);
   });
   build(std::move(lights), seed);
   stats_.build_seconds = timer.seconds();

@@ -46,6 +46,7 @@
 // children instead of after them.
 #pragma once
 #include <array>
+#include <span>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -100,7 +101,8 @@ struct TreeLight {
 
 // Classifies one VPL and computes its intensity. Throws ml::Error for a LightRef to a light
 // that is not a delta light, or an index out of range.
-TreeLight classify_vpl(const Scene& scene, const VPL& vpl, uint32_t index);
+// `radius`: the kernel's sphere radius for the VPL (virtual spherical lights; 0: a point).
+TreeLight classify_vpl(const Scene& scene, const VPL& vpl, uint32_t index, float radius = 0.f);
 
 struct LightTreeStats {
   size_t lights = 0, nodes = 0, bytes = 0;
@@ -114,8 +116,9 @@ class LightTree {
  public:
   static constexpr uint32_t kNone = ~0u;
 
-  // Builds the three trees over every VPL of `vpls` (leaves = all lights).
-  void build(const Scene& scene, const VPLSet& vpls, uint64_t seed);
+  // Builds the three trees over every VPL of `vpls` (leaves = all lights). `radii`: the
+  // kernel's sphere radius per VPL (VPLKernel::bounds(); empty: every light a point).
+  void build(const Scene& scene, const VPLSet& vpls, uint64_t seed, std::span<const float> radii = {});
   // The same from already classified lights (tests and other evaluators).
   void build(std::vector<TreeLight> lights, uint64_t seed);
   // Whether glossy omni lights split by their mirror directions too (6D keys; on by default).

@@ -146,8 +146,9 @@ ReceiverBounds make_receiver_bounds(const Receiver& r, float g_bound, bool grazi
 }
 
 ReceiverBounds make_receiver_bounds(const Receiver& r, const VPLKernel& kernel, bool grazing_bounds) {
-  ReceiverBounds rb = make_receiver_bounds(r, kernel_g_bound(kernel), grazing_bounds);
-  rb.spheres = dynamic_cast<const VSLKernel*>(&kernel) != nullptr;
+  const KernelBounds kb = kernel.bounds();
+  ReceiverBounds rb = make_receiver_bounds(r, kb.g_bound, grazing_bounds);
+  rb.spheres = kb.spheres;
   return rb;
 }
 
@@ -161,10 +162,7 @@ ReceiverBounds make_receiver_bounds(const Scene& scene, const Receiver& r, const
   return rb;
 }
 
-float kernel_g_bound(const VPLKernel& kernel) {
-  if (const auto* k = dynamic_cast<const PointVPLKernel*>(&kernel)) return k->g_bound();
-  return kInfinity;
-}
+float kernel_g_bound(const VPLKernel& kernel) { return kernel.bounds().g_bound; }
 
 size_t receiver_half_band(float cos_o, float cos_i_max, float wo_wi_min) {
   const float den2 = 2.f + 2.f * wo_wi_min;

@@ -68,7 +68,7 @@
 
 #include "manylight/evaluate/light_tree.h"
 #include "manylight/kernel/kernel.h"
-#include "manylight/receiver.h"
+#include "render/receiver.h"
 
 namespace ml {
 

@@ -3,23 +3,33 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cstddef>
 #include <cstring>
 
 #include "core/error.h"
 #include "core/rng.h"
 #include "manylight/evaluate/lightcut_bounds.h"
+#include "manylight/evaluate/reconstruction_cuts.h"
 
 namespace ml {
 
-uint64_t hash_vpl_set(const VPLSet& set) {
+uint64_t hash_vpl_set(const VPLSet& set, std::span<const float> radii) {
   static_assert(sizeof(VPL) % sizeof(uint32_t) == 0, "VPL hashing reads whole words");
   uint64_t h = mix_bits(set.size() ^ (set.light_paths << 32));
   constexpr size_t kWords = sizeof(VPL) / sizeof(uint32_t);
-  for (const VPL& v : set.vpls) {
+  // The kernel's radius is hashed where VPL records once held it (before the depth word), so
+  // that digests, and with them the trees' representatives, stay what they were.
+  constexpr size_t kRadiusWord = offsetof(VPL, depth) / sizeof(uint32_t);
+  for (size_t j = 0; j < set.size(); ++j) {
     uint32_t w[kWords];
-    std::memcpy(w, &v, sizeof(VPL));
+    std::memcpy(w, &set.vpls[j], sizeof(VPL));
+    uint32_t radius_bits = 0;
+    if (!radii.empty()) std::memcpy(&radius_bits, &radii[j], sizeof(float));
     uint64_t a = 0x9e3779b97f4a7c15ULL;
-    for (size_t k = 0; k < kWords; ++k) a = (a ^ w[k]) * 0x100000001b3ULL;
+    for (size_t k = 0; k < kWords; ++k) {
+      if (k == kRadiusWord) a = (a ^ radius_bits) * 0x100000001b3ULL;
+      a = (a ^ w[k]) * 0x100000001b3ULL;
+    }
     h = hash_combine(h, a);
   }
   return h;
@@ -32,8 +42,8 @@ LightcutsEvaluator::LightcutsEvaluator(const LightcutsOptions& opt) : opt_(opt) 
   if (opt_.max_cut < 1) fail("lightcuts: parameter 'max_cut' = {} must be at least 1", opt_.max_cut);
 }
 
-void LightcutsEvaluator::prepare(const Scene& scene, const VPLSet& vpls) {
-  tree_.build(scene, vpls, hash_combine(opt_.seed, hash_vpl_set(vpls)));
+void LightcutsEvaluator::prepare(const Scene& scene, const VPLSet& vpls, const KernelBounds& bounds) {
+  tree_.build(scene, vpls, hash_combine(opt_.seed, hash_vpl_set(vpls, bounds.radii)), bounds.radii);
 }
 
 namespace {
@@ -75,10 +85,9 @@ RGB LightcutsEvaluator::shade_cut(const Scene& scene, const Receiver& r, const V
   heap.clear();
   leaves.clear();
   const ReceiverBounds rb = make_receiver_bounds(scene, r, kernel);
-  // Sphere kernels need the radii in the VPL records the tree was built from.
+  // Sphere kernels need their radii in the tree.
   if (rb.spheres && !tree_.has_radii() && tree_.light_count() > 0)
-    fail("virtual spherical lights: the light tree has no radii; copy the kernel's radii into the VPLs before "
-         "prepare() (IRSingularity::attach_radii)");
+    fail("virtual spherical lights: the light tree has no radii; prepare() the evaluator with the kernel's bounds()");
   double sum[3] = {0, 0, 0}, bounded = 0, unbounded = 0;
   uint64_t cut = 0, rays = 0, discarded = 0;
 
@@ -207,9 +216,33 @@ RGB LightcutsEvaluator::shade_cut(const Scene& scene, const Receiver& r, const V
   return out;
 }
 
+struct LightcutsEvaluator::Reconstruction {
+  ReconstructionPlan plan;
+  uint64_t samples = 0, pixels = 0, discarded = 0;
+};
+
+void LightcutsEvaluator::shade_image(const Scene& scene, const ImageGrid& grid, const VPLSet& vpls,
+                                     const VPLKernel& kernel, const ImageSample& sample, std::vector<RGB>& out,
+                                     ShadeCounts& counts, RenderStats& stats) {
+  if (opt_.reconstruction <= 0) VPLEvaluator::shade_image(scene, grid, vpls, kernel, sample, out, counts, stats);
+  if (!rc_) rc_ = std::make_shared<Reconstruction>();
+  ReconstructionOptions ro;
+  ro.spacing = opt_.reconstruction;
+  ReconstructionCuts rc(*this, ro);
+  ReconstructionCounts rcounts;
+  out = sample.first_of_pass ? rc.shade(scene, grid, vpls, kernel, rcounts, nullptr, &rc_->plan)
+                             : rc.shade_again(scene, grid, rc_->plan, vpls, kernel, rcounts);
+  for (const ShadeCounts* c : {&rcounts.samples, &rcounts.reconstructed}) counts.add(*c);
+  rc_->samples += rcounts.sample_count;
+  rc_->pixels += rcounts.sample_count + rcounts.reconstructed_count;
+  rc_->discarded += rcounts.reconstructed.discarded_clusters;  // samples discard none
+}
+
 std::string LightcutsEvaluator::to_string() const {
-  return fmt::format("lightcuts (threshold {}, max_cut {}; {})", opt_.threshold, opt_.max_cut,
-                     tree_.stats().to_string());
+  return fmt::format("lightcuts (threshold {}, max_cut {}; {}){}", opt_.threshold, opt_.max_cut,
+                     tree_.stats().to_string(),
+                     opt_.reconstruction > 0 ? fmt::format("; reconstruction cuts every {} pixels", opt_.reconstruction)
+                                             : "");
 }
 
 void LightcutsEvaluator::add_stats(RenderStats& stats) const {
@@ -217,6 +250,31 @@ void LightcutsEvaluator::add_stats(RenderStats& stats) const {
   stats.add_seconds("light_tree", s.build_seconds);
   stats.values["light_tree_nodes"] = double(s.nodes);
   stats.values["light_tree_bytes_per_light"] = s.bytes_per_light();
+  if (rc_ && rc_->pixels > 0) {
+    stats.values["reconstruction_sample_fraction"] = double(rc_->samples) / double(rc_->pixels);
+    const uint64_t reconstructed = rc_->pixels - rc_->samples;
+    stats.values["reconstruction_discarded_per_pixel"] =
+        reconstructed ? double(rc_->discarded) / double(reconstructed) : 0.0;
+  }
+}
+
+std::vector<StageParam> lightcuts_params() {
+  const LightcutsOptions d;
+  return {{"threshold", fmt::format("{}", d.threshold), "refine until every cluster's error bound is below this fraction of the total"},
+          {"max_cut", fmt::format("{}", d.max_cut), "the largest cut (clusters per receiver)"},
+          {"reconstruction", fmt::format("{}", d.reconstruction),
+           "0: off; N: reconstruction cuts, full cuts every N pixels and at edges (shades the whole image)"}};
+}
+
+std::unique_ptr<VPLEvaluator> create_lightcuts_evaluator(const ParamSet& p) {
+  LightcutsOptions o;
+  o.threshold = p.get_float("threshold", o.threshold);
+  o.max_cut = p.get_int("max_cut", o.max_cut);
+  o.reconstruction = p.get_int("reconstruction", o.reconstruction);
+  if (o.reconstruction < 0)
+    fail("{}: parameter 'reconstruction' = {} must be 0 (off) or a sample spacing in pixels", p.origin("reconstruction"),
+         o.reconstruction);
+  return std::make_unique<LightcutsEvaluator>(o);
 }
 
 }  // namespace ml

@@ -19,10 +19,13 @@
 // Parameters: threshold (0.02), max_cut (1000), seed (0; mixed with a hash of the VPL set, it
 // picks the representatives when the tree is built).
 #pragma once
+#include <memory>
+#include <span>
 #include <vector>
 
 #include "manylight/evaluate/evaluator.h"
 #include "manylight/evaluate/light_tree.h"
+#include "manylight/stages.h"
 
 namespace ml {
 
@@ -56,31 +59,48 @@ class VisibilityHint {
 struct LightcutsOptions {
   float threshold = 0.02f;
   int max_cut = 1000;
+  // > 0: reconstruction cuts (reconstruction_cuts.h) with full cuts every this many pixels;
+  // the evaluator then shades the whole image at once (EvalScope::Image).
+  int reconstruction = 0;
   uint64_t seed = 0;
 };
 
 // A deterministic 64-bit digest of a VPL set (per-set seeds: the set depends on the render
 // seed and pass, so evaluators need no seed of their own to decorrelate passes).
-uint64_t hash_vpl_set(const VPLSet& vpls);
+// `radii`: the kernel's per-VPL sphere radii (empty: points), which the digest includes.
+uint64_t hash_vpl_set(const VPLSet& vpls, std::span<const float> radii = {});
 
 class LightcutsEvaluator final : public VPLEvaluator {
  public:
   // Throws ml::Error for a threshold outside [0, 1) or max_cut < 1.
   explicit LightcutsEvaluator(const LightcutsOptions& opt);
-  void prepare(const Scene& scene, const VPLSet& vpls) override;
+  EvalScope scope() const override { return opt_.reconstruction > 0 ? EvalScope::Image : EvalScope::Receiver; }
+  void prepare(const Scene& scene, const VPLSet& vpls, const KernelBounds& bounds = {}) override;
   RGB shade(const Scene& scene, const Receiver& r, const VPLSet& vpls, const VPLKernel& kernel, EvalScratch& scratch,
             ShadeCounts& counts) const override;
   // shade() with its final cut in `result` (when given), and shadow rays replaced by `hint`
   // wherever it knows the answer (when given).
   RGB shade_cut(const Scene& scene, const Receiver& r, const VPLSet& vpls, const VPLKernel& kernel,
                 ShadeCounts& counts, CutResult* result, const VisibilityHint* hint) const;
+  // Reconstruction cuts over the image (options().reconstruction > 0): the pass's first sample
+  // index places the samples, the others shade against them (Walter's eye rays of a pixel
+  // share one set of samples).
+  void shade_image(const Scene& scene, const ImageGrid& grid, const VPLSet& vpls, const VPLKernel& kernel,
+                   const ImageSample& sample, std::vector<RGB>& out, ShadeCounts& counts, RenderStats& stats) override;
   std::string to_string() const override;
   void add_stats(RenderStats& stats) const override;
   const LightTree& tree() const { return tree_; }
+  const LightcutsOptions& options() const { return opt_; }
 
  private:
+  struct Reconstruction;  // the plan of the current pass and the sample counts so far
   LightcutsOptions opt_;
   LightTree tree_;
+  std::shared_ptr<Reconstruction> rc_;
 };
+
+// The evaluator row `lightcuts`: threshold, max_cut, reconstruction.
+std::unique_ptr<VPLEvaluator> create_lightcuts_evaluator(const ParamSet& params);
+std::vector<StageParam> lightcuts_params();
 
 }  // namespace ml

@@ -137,4 +137,23 @@ void LightSliceEvaluator::shade_all(const Scene& scene, const ImageReceivers& re
   stats.values["lightslice_avg_clusters"] = cluster_sum / double(S);
 }
 
+std::vector<StageParam> lightslice_params() {
+  const LightSliceOptions d;
+  return {{"slices", fmt::format("{}", d.slices), "slices of receivers (6D position + normal kd-split)"},
+          {"clusters", fmt::format("{}", d.clusters), "global clusters"},
+          {"refined", fmt::format("{}", d.refined), "clusters per slice after refinement (>= clusters); 0: 2 x clusters"},
+          {"neighbors", fmt::format("{}", d.neighbors), "slices whose rows refine a slice's clusters, itself included"}};
+}
+
+std::unique_ptr<VPLEvaluator> create_lightslice_evaluator(const ParamSet& p) {
+  LightSliceOptions o;
+  o.slices = get_count_param(p, "slices", o.slices, 1);
+  o.clusters = get_count_param(p, "clusters", o.clusters, 1);
+  o.refined = get_count_param(p, "refined", o.refined, 0);
+  o.neighbors = get_count_param(p, "neighbors", o.neighbors, 1);
+  if (o.refined != 0 && o.refined < o.clusters)
+    fail("{}: parameter 'refined' = {} must be at least clusters = {}", p.origin("refined"), o.refined, o.clusters);
+  return std::make_unique<LightSliceEvaluator>(o);
+}
+
 }  // namespace ml

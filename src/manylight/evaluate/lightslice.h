@@ -15,7 +15,9 @@
 // (matrix_rng); with clusters = n it is Eq. 8. Stats: seconds "lightslice_reduced_matrix", "lightslice_clustering",
 // "lightslice_render"; values "lightslice_slices", "lightslice_avg_clusters".
 #pragma once
+#include <memory>
 #include "manylight/evaluate/matrix_evaluator.h"
+#include "manylight/stages.h"
 
 namespace ml {
 
@@ -36,5 +38,9 @@ class LightSliceEvaluator final : public MatrixEvaluator {
  private:
   LightSliceOptions o_;
 };
+
+// The evaluator row `lightslice`: slices, clusters, refined, neighbors.
+std::unique_ptr<VPLEvaluator> create_lightslice_evaluator(const ParamSet& params);
+std::vector<StageParam> lightslice_params();
 
 }  // namespace ml

@@ -46,4 +46,17 @@ void MrcsEvaluator::shade_all(const Scene& scene, const ImageReceivers& rec, con
   stats.values["mrcs_clusters"] = double(reps.size());
 }
 
+std::vector<StageParam> mrcs_params() {
+  const MrcsOptions d;
+  return {{"rows", fmt::format("{}", d.rows), "rows of the reduced matrix (stratified over the image)"},
+          {"clusters", fmt::format("{}", d.clusters), "clusters of VPLs, one norm-weighted representative each"}};
+}
+
+std::unique_ptr<VPLEvaluator> create_mrcs_evaluator(const ParamSet& p) {
+  MrcsOptions o;
+  o.rows = get_count_param(p, "rows", o.rows, 1);
+  o.clusters = get_count_param(p, "clusters", o.clusters, 1);
+  return std::make_unique<MrcsEvaluator>(o);
+}
+
 }  // namespace ml

@@ -11,7 +11,9 @@
 // Stats: seconds "mrcs_reduced_matrix", "mrcs_clustering", "mrcs_render"; values
 // "mrcs_rows", "mrcs_clusters".
 #pragma once
+#include <memory>
 #include "manylight/evaluate/matrix_evaluator.h"
+#include "manylight/stages.h"
 
 namespace ml {
 
@@ -31,5 +33,9 @@ class MrcsEvaluator final : public MatrixEvaluator {
  private:
   MrcsOptions o_;
 };
+
+// The evaluator row `mrcs`: rows, clusters.
+std::unique_ptr<VPLEvaluator> create_mrcs_evaluator(const ParamSet& params);
+std::vector<StageParam> mrcs_params();
 
 }  // namespace ml

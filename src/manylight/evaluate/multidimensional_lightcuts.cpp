@@ -37,8 +37,29 @@ MultidimensionalLightcuts::MultidimensionalLightcuts(const MDLCOptions& opt) : o
          MDLCOptions::kPairsPerSample);
 }
 
-void MultidimensionalLightcuts::prepare(const Scene& scene, const VPLSet& vpls) {
+void MultidimensionalLightcuts::prepare(const Scene& scene, const VPLSet& vpls, const KernelBounds& bounds) {
+  if (bounds.spheres) fail("mdlc: the gather x light pair bounds are for point lights, not virtual spherical lights");
   tree_.build(scene, vpls, hash_combine(opt_.seed, hash_vpl_set(vpls)));
+}
+
+int MultidimensionalLightcuts::spp_per_pass(int requested, bool explicit_request) const {
+  return opt_.spp > 0 ? opt_.spp : (explicit_request ? std::clamp(requested, 1, 4096) : MDLCOptions::kDefaultSpp);
+}
+
+RGB MultidimensionalLightcuts::shade_group(const Scene& scene, const std::vector<GatherSample>& samples,
+                                           const VPLSet& vpls, const VPLKernel& kernel, ShadeCounts& counts) const {
+  MDLCCounts mc;
+  RGB v = shade_pixel(scene, samples, vpls, kernel, mc);
+  counts.shadow_rays += mc.shadow_rays;
+  counts.cut_size += mc.pairs;
+  counts.max_cut_size = std::max(counts.max_cut_size, mc.pairs);
+  counts.gather_nodes += mc.gather_nodes;
+  return v;
+}
+
+void MultidimensionalLightcuts::add_stats(RenderStats& stats) const {
+  stats.add_seconds("light_tree", tree_.stats().build_seconds);
+  stats.values["light_tree_nodes"] = double(tree_.stats().nodes);
 }
 
 std::string MultidimensionalLightcuts::to_string() const {
@@ -171,6 +192,27 @@ RGB MultidimensionalLightcuts::shade_pixel(const Scene& scene, const std::vector
   counts.shadow_rays += rays;
   counts.pairs += pairs;
   return RGB(float(std::max(0.0, sum[0])), float(std::max(0.0, sum[1])), float(std::max(0.0, sum[2])));
+}
+
+std::vector<StageParam> mdlc_params() {
+  const MDLCOptions d;
+  return {{"threshold", fmt::format("{}", d.threshold), "refine until every pair's error bound is below this fraction of the pixel's total"},
+          {"max_cut", fmt::format("{}", d.max_cut), fmt::format("node pairs per pixel; 0: {} per receiver sample", MDLCOptions::kPairsPerSample)},
+          {"spp", fmt::format("{}", d.spp), fmt::format("receiver samples per pixel and pass; 0: --spp when given, else {}", MDLCOptions::kDefaultSpp)}};
+}
+
+std::unique_ptr<VPLEvaluator> create_mdlc_evaluator(const ParamSet& p) {
+  MDLCOptions o;
+  o.threshold = p.get_float("threshold", o.threshold);
+  o.max_cut = p.get_int("max_cut", o.max_cut);
+  if (p.has("max_cut") && o.max_cut < 1)
+    fail("{}: parameter 'max_cut' = {} must be at least 1 (node pairs per pixel; the default is {} per receiver "
+         "sample)",
+         p.origin("max_cut"), o.max_cut, MDLCOptions::kPairsPerSample);
+  o.spp = p.get_int("spp", o.spp);
+  if (p.has("spp") && (o.spp < 1 || o.spp > 4096))
+    fail("{}: parameter 'spp' = {} must be in [1, 4096] (receiver samples per pixel)", p.origin("spp"), o.spp);
+  return std::make_unique<MultidimensionalLightcuts>(o);
 }
 
 }  // namespace ml

@@ -41,25 +41,22 @@
 // separate lightcuts; a fixed 2000 for 8 samples left the Modern Hall's glossy pixels at the
 // cap, relMSE 0.106 against brute force instead of 7.7e-3), seed (0).
 #pragma once
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "manylight/evaluate/evaluator.h"
 #include "manylight/evaluate/light_tree.h"
+#include "manylight/stages.h"
 
 namespace ml {
 
-// One receiver sample of a pixel: the receiver and the weight its entries enter the pixel
-// with (the camera path's throughput over the pixel's sample count).
-struct GatherSample {
-  Receiver r;
-  RGB weight;
-};
-
 struct MDLCOptions {
   static constexpr int kPairsPerSample = 1000;
+  static constexpr int kDefaultSpp = 8;
   float threshold = 0.02f;
   int max_cut = 0;  // 0: kPairsPerSample times the pixel's receiver samples
+  int spp = 0;      // receiver samples per pixel and pass; 0: --spp when given, else kDefaultSpp
   uint64_t seed = 0;
 };
 
@@ -73,22 +70,33 @@ struct MDLCCounts {
   double exact_unshadowed = 0;
 };
 
-class MultidimensionalLightcuts {
+class MultidimensionalLightcuts final : public VPLEvaluator {
  public:
-  // Throws ml::Error for a threshold outside [0, 1) or max_cut < 0.
+  // Throws ml::Error for a threshold outside [0, 1), max_cut < 0 or spp outside [0, 4096].
   explicit MultidimensionalLightcuts(const MDLCOptions& opt);
-  // Builds the light tree over a VPL set (once per set, before shade_pixel).
-  void prepare(const Scene& scene, const VPLSet& vpls);
+  EvalScope scope() const override { return EvalScope::PixelGroup; }
+  // Builds the light tree over a VPL set (once per set, before shade_pixel). The gather x
+  // light pair bounds are for point lights: no sphere radii.
+  void prepare(const Scene& scene, const VPLSet& vpls, const KernelBounds& bounds = {}) override;
+  bool supports_spheres() const override { return false; }
+  int spp_per_pass(int requested, bool explicit_request) const override;
+  RGB shade_group(const Scene& scene, const std::vector<GatherSample>& samples, const VPLSet& vpls,
+                  const VPLKernel& kernel, ShadeCounts& counts) const override;
+  void add_stats(RenderStats& stats) const override;
   // The sum over samples i and VPLs j of weight_i M(i, j) V(i, j), estimated by the cut.
   RGB shade_pixel(const Scene& scene, const std::vector<GatherSample>& samples, const VPLSet& vpls,
                   const VPLKernel& kernel, MDLCCounts& counts) const;
   const LightTree& tree() const { return tree_; }
   const MDLCOptions& options() const { return opt_; }
-  std::string to_string() const;
+  std::string to_string() const override;
 
  private:
   MDLCOptions opt_;
   LightTree tree_;
 };
+
+// The evaluator row `mdlc`: threshold, max_cut (node pairs per pixel), spp.
+std::unique_ptr<VPLEvaluator> create_mdlc_evaluator(const ParamSet& params);
+std::vector<StageParam> mdlc_params();
 
 }  // namespace ml

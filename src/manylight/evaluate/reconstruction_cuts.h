@@ -37,15 +37,13 @@
 #include <vector>
 
 #include "manylight/evaluate/lightcuts.h"
+#include "render/image_grid.h"
 
 namespace ml {
 
 // Receivers of one image, one per pixel (row-major); pixels without one are invalid.
-struct ReceiverGrid {
-  int width = 0, height = 0;
-  std::vector<Receiver> receivers;
-  std::vector<uint8_t> valid;
-};
+// The image's receivers (render/image_grid.h); reconstruction cuts read receivers and valid.
+using ReceiverGrid = ImageGrid;
 
 struct ReconstructionOptions {
   int spacing = 8;

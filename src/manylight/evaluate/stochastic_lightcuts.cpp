@@ -18,12 +18,12 @@ StochasticLightcutsEvaluator::StochasticLightcutsEvaluator(const StochasticLight
   seed_ = hash_combine(opt_.seed, set_hash_);
 }
 
-void StochasticLightcutsEvaluator::prepare(const Scene& scene, const VPLSet& vpls) {
-  set_hash_ = hash_vpl_set(vpls);
+void StochasticLightcutsEvaluator::prepare(const Scene& scene, const VPLSet& vpls, const KernelBounds& bounds) {
+  set_hash_ = hash_vpl_set(vpls, bounds.radii);
   seed_ = hash_combine(opt_.seed, set_hash_);
   // Representatives are not used here; the tree's own seed only has to be deterministic.
   tree_.set_split_by_mirror(false);  // spatially tight clusters sample better (light_tree.h)
-  tree_.build(scene, vpls, set_hash_);
+  tree_.build(scene, vpls, set_hash_, bounds.radii);
 }
 
 void StochasticLightcutsEvaluator::set_seed(uint64_t seed) {
@@ -61,10 +61,9 @@ RGB StochasticLightcutsEvaluator::shade(const Scene& scene, const Receiver& r, c
   // large, nearby clusters by the distance-clamped importance is poor. Modern Hall, 160x90,
   // 10^4 VPLs, 8 passes: relMSE 0.7-9 with them, 0.09-0.11 without (0.12-0.16 before either).
   const ReceiverBounds rb = make_receiver_bounds(scene, r, kernel, false);
-  // Sphere kernels need the radii in the VPL records the tree was built from.
+  // Sphere kernels need their radii in the tree.
   if (rb.spheres && !tree_.has_radii() && tree_.light_count() > 0)
-    fail("virtual spherical lights: the light tree has no radii; copy the kernel's radii into the VPLs before "
-         "prepare() (IRSingularity::attach_radii)");
+    fail("virtual spherical lights: the light tree has no radii; prepare() the evaluator with the kernel's bounds()");
 
   // Cut selection by the bound alone (no visibility, nothing evaluated).
   auto visit = [&](uint32_t node) {
@@ -153,6 +152,21 @@ void StochasticLightcutsEvaluator::add_stats(RenderStats& stats) const {
   stats.add_seconds("light_tree", s.build_seconds);
   stats.values["light_tree_nodes"] = double(s.nodes);
   stats.values["light_tree_bytes_per_light"] = s.bytes_per_light();
+}
+
+std::vector<StageParam> stochastic_lightcuts_params() {
+  const StochasticLightcutsOptions d;
+  return {{"cut_size", fmt::format("{}", d.cut_size), "clusters per receiver, one light sampled in each (also 'max_cut')"}};
+}
+
+std::unique_ptr<VPLEvaluator> create_stochastic_lightcuts_evaluator(const ParamSet& p) {
+  StochasticLightcutsOptions o;
+  // max_cut (what --max-cut sets for every cut-based method) is the same thing by another name.
+  if (p.has("max_cut") && p.has("cut_size"))
+    fail("stochastic lightcuts: give 'cut_size' ({}) or 'max_cut' ({}), not both", p.origin("cut_size"),
+         p.origin("max_cut"));
+  o.cut_size = p.get_int(p.has("max_cut") ? "max_cut" : "cut_size", o.cut_size);
+  return std::make_unique<StochasticLightcutsEvaluator>(o);
 }
 
 }  // namespace ml

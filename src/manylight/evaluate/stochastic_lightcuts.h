@@ -17,8 +17,10 @@
 //
 // Parameters: cut_size (32), seed (0).
 #pragma once
+#include <memory>
 #include "manylight/evaluate/evaluator.h"
 #include "manylight/evaluate/light_tree.h"
+#include "manylight/stages.h"
 
 namespace ml {
 
@@ -31,7 +33,7 @@ class StochasticLightcutsEvaluator final : public VPLEvaluator {
  public:
   // Throws ml::Error for cut_size < 1.
   explicit StochasticLightcutsEvaluator(const StochasticLightcutsOptions& opt);
-  void prepare(const Scene& scene, const VPLSet& vpls) override;
+  void prepare(const Scene& scene, const VPLSet& vpls, const KernelBounds& bounds = {}) override;
   RGB shade(const Scene& scene, const Receiver& r, const VPLSet& vpls, const VPLKernel& kernel, EvalScratch& scratch,
             ShadeCounts& counts) const override;
   std::string to_string() const override;
@@ -45,5 +47,9 @@ class StochasticLightcutsEvaluator final : public VPLEvaluator {
   LightTree tree_;
   uint64_t set_hash_ = 0, seed_ = 0;  // seed_ = hash(opt_.seed, set_hash_)
 };
+
+// The evaluator row `stochastic-lightcuts`: cut_size (also called max_cut).
+std::unique_ptr<VPLEvaluator> create_stochastic_lightcuts_evaluator(const ParamSet& params);
+std::vector<StageParam> stochastic_lightcuts_params();
 
 }  // namespace ml

@@ -6,6 +6,7 @@
 #include "core/error.h"
 #include "core/parallel.h"
 #include "core/rng.h"
+#include <fmt/format.h>
 
 namespace ml {
 
@@ -161,6 +162,34 @@ VPLSet generate_random_walk_vpls(const Scene& scene, const RandomWalkOptions& op
   }
   set.light_paths = paths;
   return set;
+}
+
+VPLSet RandomWalkGenerator::generate(const Scene& scene, const GenerateContext& ctx, uint64_t& rays) const {
+  RandomWalkOptions o = o_;
+  o.max_depth = ctx.max_depth;
+  o.direct_as_vpls = ctx.direct_as_vpls;
+  o.seed = hash_combine(ctx.seed, uint64_t(ctx.pass) + 1);
+  return generate_random_walk_vpls(scene, o, rays);
+}
+
+std::string RandomWalkGenerator::to_string() const {
+  return fmt::format("random-walk VPLs ({} per pass, Russian roulette from vertex {})", o_.target_vpls, o_.rr_depth);
+}
+
+std::vector<StageParam> random_walk_params() {
+  const RandomWalkOptions d;
+  return {{"vpls", std::to_string(d.target_vpls), "VPLs per pass (whole light paths are kept: a pass may hold a few more)"},
+          {"rr_depth", std::to_string(d.rr_depth), "light-path vertex from which Russian roulette applies"}};
+}
+
+std::unique_ptr<VPLGenerator> create_random_walk_generator(const ParamSet& p) {
+  RandomWalkOptions o;
+  const int vpls = p.get_int("vpls", int(o.target_vpls));
+  if (vpls <= 0 || vpls > (1 << 26)) fail("{}: parameter 'vpls' must be in [1, 2^26], not {}", p.origin("vpls"), vpls);
+  o.target_vpls = size_t(vpls);
+  o.rr_depth = p.get_int("rr_depth", o.rr_depth);
+  if (o.rr_depth < 0) fail("{}: parameter 'rr_depth' = {} must be at least 0", p.origin("rr_depth"), o.rr_depth);
+  return std::make_unique<RandomWalkGenerator>(o);
 }
 
 }  // namespace ml

@@ -9,6 +9,12 @@
 // LightRef each) or left to next-event estimation.
 #pragma once
 #include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "core/params.h"
+#include "manylight/generate/generator.h"
+#include "manylight/stages.h"
 
 #include "manylight/vpl.h"
 #include "scene/scene.h"
@@ -24,5 +30,18 @@ struct RandomWalkOptions {
 };
 
 VPLSet generate_random_walk_vpls(const Scene& scene, const RandomWalkOptions& opt, uint64_t& rays_cast);
+
+// The generator row `random-walk`: parameters vpls (target VPLs per pass) and rr_depth.
+class RandomWalkGenerator final : public VPLGenerator {
+ public:
+  explicit RandomWalkGenerator(const RandomWalkOptions& o) : o_(o) {}
+  VPLSet generate(const Scene& scene, const GenerateContext& ctx, uint64_t& rays) const override;
+  std::string to_string() const override;
+
+ private:
+  RandomWalkOptions o_;
+};
+std::unique_ptr<VPLGenerator> create_random_walk_generator(const ParamSet& params);
+std::vector<StageParam> random_walk_params();
 
 }  // namespace ml

@@ -2,10 +2,11 @@
 // light VPL j sends through receiver i, before visibility. Kernels are swappable (point VPL
 // with a bounded geometry term here; virtual spherical lights and others in their own files).
 #pragma once
+#include <span>
 #include <string>
 
 #include "accel/accel.h"
-#include "manylight/receiver.h"
+#include "render/receiver.h"
 #include "manylight/vpl.h"
 #include "scene/scene.h"
 
@@ -16,6 +17,15 @@ struct KernelEval {
   RGB unbounded;  // the same with no bound: value <= unbounded; the gap is the bounding loss
   Ray shadow;     // the visibility query; unused when value is black
   bool valid() const { return !value.is_black(); }
+};
+
+// What a kernel tells evaluators that bound clusters of its entries (Lightcuts' light tree,
+// lightcut_bounds.h): the bound b of its geometry term (infinite: none) and, for sphere
+// kernels, each VPL's radius (empty: every VPL a point). Valid after prepare().
+struct KernelBounds {
+  float g_bound = kInfinity;
+  bool spheres = false;
+  std::span<const float> radii;  // per VPL of the prepared set; spheres only
 };
 
 class VPLKernel {
@@ -48,6 +58,11 @@ class VPLKernel {
     }
     return m;
   }
+  // Bound data of the set given to prepare() (KernelBounds).
+  virtual KernelBounds bounds() const { return {}; }
+  // Whether the kernel bounds its geometry term at all (known before any scene: compensation
+  // needs a bound to restore).
+  virtual bool bounded() const { return false; }
   virtual std::string to_string() const = 0;
 };
 

@@ -2,6 +2,10 @@
 
 #include <fmt/format.h>
 
+#include <cstdlib>
+
+#include "core/error.h"
+
 namespace ml {
 
 namespace {
@@ -86,6 +90,10 @@ KernelEval PointVPLKernel::finish(KernelEval out) const {
 }
 
 void PointVPLKernel::prepare(const Scene& scene, const VPLSet& vpls) {
+  if (clamping_ > 0.f) {
+    const float dmin = clamping_ * scene.bounding_radius();  // G <= 1/d^2: a minimum distance
+    g_bound_ = 1.f / (dmin * dmin);
+  }
   prepared_set_ = &vpls;
   prepared_.resize(vpls.size());
   glossy_.clear();
@@ -225,6 +233,35 @@ size_t PointVPLKernel::eval_batch(const Scene& scene, const Receiver& r, const V
 
 std::string PointVPLKernel::to_string() const {
   return fmt::format("point VPL kernel (G bound {}, contribution clamp {})", g_bound_, clamp_);
+}
+
+float parse_positive_or_none(const ParamSet& p, const char* name) {
+  std::string v = p.get_string(name, "none");
+  if (v == "none" || v == "inf") return kInfinity;
+  char* end = nullptr;
+  float b = std::strtof(v.c_str(), &end);
+  if (v.empty() || end != v.c_str() + v.size() || !(b > 0.f))
+    fail("{}: parameter '{}' = '{}' must be a positive number or 'none'", p.origin(name), name, v);
+  return b;
+}
+
+std::vector<StageParam> point_kernel_params() {
+  return {{"clamp", "none", "bound b of G_b = min(G, b) (§5, Eq. 9); 'none': unbounded"},
+          {"clamping", "0", "Mitsuba's relative bound: b = 1 / (clamping x scene radius)^2; 0: unset"},
+          {"clamp_contribution", "none", "cap on the luminance of one VPL's contribution at a receiver"}};
+}
+
+std::unique_ptr<VPLKernel> create_point_kernel(const ParamSet& p) {
+  const float clamp = parse_positive_or_none(p, "clamp");
+  const float clamping = p.get_float("clamping", 0.f);
+  const float contribution = parse_positive_or_none(p, "clamp_contribution");
+  if (!(clamping >= 0.f && clamping <= 1.f))
+    fail("{}: parameter 'clamping' must be in [0, 1], not {}", p.origin("clamping"), clamping);
+  if (p.has("clamp") && clamping > 0.f)
+    fail("{} / {}: give either 'clamp' (absolute bound) or 'clamping' (relative), not both", p.origin("clamp"),
+         p.origin("clamping"));
+  if (clamping > 0.f) return std::make_unique<PointVPLKernel>(PointVPLKernel::relative(clamping, contribution));
+  return std::make_unique<PointVPLKernel>(clamp, contribution);
 }
 
 }  // namespace ml

@@ -3,13 +3,25 @@
 // contribution (max luminance per VPL and receiver). Parameters: g_bound (inf = unbounded),
 // contribution_clamp (inf = none).
 #pragma once
+#include <memory>
+#include <vector>
+
+#include "core/params.h"
 #include "manylight/kernel/kernel.h"
+#include "manylight/stages.h"
 
 namespace ml {
 
 class PointVPLKernel final : public VPLKernel {
  public:
   PointVPLKernel(float g_bound, float contribution_clamp) : g_bound_(g_bound), clamp_(contribution_clamp) {}
+  // Mitsuba's relative clamping: b = 1 / (clamping x the scene's bounding radius)^2, set by
+  // prepare() from the scene (clamping > 0).
+  static PointVPLKernel relative(float clamping, float contribution_clamp) {
+    PointVPLKernel k(kInfinity, contribution_clamp);
+    k.clamping_ = clamping;
+    return k;
+  }
   KernelEval eval(const Scene& scene, const Receiver& r, const VPL& vpl) const override;
   void prepare(const Scene& scene, const VPLSet& vpls) override;
   KernelEval eval_index(const Scene& scene, const Receiver& r, const VPLSet& vpls, size_t j) const override;
@@ -23,6 +35,8 @@ class PointVPLKernel final : public VPLKernel {
   }
   std::string to_string() const override;
   float g_bound() const { return g_bound_; }
+  KernelBounds bounds() const override { return KernelBounds{g_bound_, false, {}}; }
+  bool bounded() const override { return clamping_ > 0.f || g_bound_ < kInfinity; }
 
  private:
   // Per-VPL data decoded once per set: the hot loop then does no octahedral decoding, no
@@ -50,10 +64,18 @@ class PointVPLKernel final : public VPLKernel {
   KernelEval eval_glossy(const Receiver& r, const Prepared& c) const;
   KernelEval finish(KernelEval e) const;
   float g_bound_, clamp_;
+  float clamping_ = 0.f;  // > 0: g_bound_ follows the scene (relative())
   const VPLSet* prepared_set_ = nullptr;
   std::vector<Prepared> prepared_;
   std::vector<Glossy> glossy_;
   std::vector<BSDFRef> baked_;
 };
+
+// The kernel row `point`: parameters clamp (the bound b, or none), clamping (Mitsuba's
+// relative bound) and clamp_contribution.
+std::unique_ptr<VPLKernel> create_point_kernel(const ParamSet& params);
+std::vector<StageParam> point_kernel_params();
+// A parameter that is a positive number or "none"/"inf" (infinity).
+float parse_positive_or_none(const ParamSet& p, const char* name);
 
 }  // namespace ml

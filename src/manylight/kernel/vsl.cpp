@@ -112,8 +112,8 @@ void VSLKernel::prepare(const Scene& scene, const VPLSet& vpls) {
     if (v.type() != VPLType::Surface) continue;
     pts.push_back(v.p);
     which.push_back(j);
-    if (v.radius > 0.f) {
-      radii_[j] = v.radius;
+    if (j < own_radii_.size() && own_radii_[j] > 0.f) {
+      radii_[j] = own_radii_[j];
     } else if (o_.radius > 0.f) {
       radii_[j] = o_.radius;
     } else {
@@ -132,7 +132,7 @@ void VSLKernel::prepare(const Scene& scene, const VPLSet& vpls) {
 }
 
 KernelEval VSLKernel::eval(const Scene& scene, const Receiver& r, const VPL& vpl) const {
-  return eval_radius(scene, r, vpl, vpl.radius > 0.f ? vpl.radius : o_.radius);
+  return eval_radius(scene, r, vpl, o_.radius);
 }
 
 KernelEval VSLKernel::eval_index(const Scene& scene, const Receiver& r, const VPLSet& vpls, size_t j) const {
@@ -234,6 +234,32 @@ std::string VSLKernel::to_string() const {
   return fmt::format("virtual spherical lights (radius {} x distance to the {}th nearest VPL, at most {} x the scene "
                      "radius, {} cone samples)",
                      o_.k_factor, o_.k, o_.max_radius, o_.samples);
+}
+
+std::vector<StageParam> vsl_kernel_params() {
+  const VSLOptions d;
+  return {{"vsl_radius", fmt::format("{}", d.radius), "sphere radius; 0: vsl_factor x the distance to the vsl_k-th nearest VPL"},
+          {"vsl_k", fmt::format("{}", d.k), "density rule: which nearest neighbour"},
+          {"vsl_factor", fmt::format("{}", d.k_factor), "density rule: factor on that distance"},
+          {"vsl_samples", fmt::format("{}", d.samples), "cone directions per matrix entry"},
+          {"vsl_max_radius", fmt::format("{}", d.max_radius), "cap on density-rule radii, a fraction of the scene radius (0: none)"}};
+}
+
+std::unique_ptr<VPLKernel> create_vsl_kernel(const ParamSet& p) {
+  const bool clamp = p.has("clamp") && parse_positive_or_none(p, "clamp") < kInfinity;
+  const bool clamping = p.has("clamping") && p.get_float("clamping", 0.f) > 0.f;
+  for (const char* bound : {"clamp", "clamping"})
+    if (std::string(bound) == "clamp" ? clamp : clamping)
+      fail("{}: kernel 'vsl' has no G bound to set ('{}' is a parameter of kernel 'point'): virtual spherical lights "
+           "replace the bound",
+           p.origin(bound), bound);
+  VSLOptions o;
+  o.radius = p.get_float("vsl_radius", o.radius);
+  o.k = p.get_int("vsl_k", o.k);
+  o.k_factor = p.get_float("vsl_factor", o.k_factor);
+  o.samples = p.get_int("vsl_samples", o.samples);
+  o.max_radius = p.get_float("vsl_max_radius", o.max_radius);
+  return std::make_unique<VSLKernel>(o);
 }
 
 }  // namespace ml

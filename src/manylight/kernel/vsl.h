@@ -19,14 +19,15 @@
 // `k_factor` times the distance to its k-th nearest surface VPL (the paper's density rule),
 // at most `max_radius` times the scene's bounding radius,
 // computed in prepare() with a kd-tree over all surface VPLs (a VPL whose k-th neighbour
-// coincides with it gets radius 0: the point kernel). A VPL record's own `radius` field, when
-// > 0, wins.
+// coincides with it gets radius 0: the point kernel). Radii given by set_radii(), where > 0,
+// win.
 // Only Surface VPLs become spheres: Oriented (on an emitter), Directional and LightRef VPLs
 // go through the unbounded point kernel.
 #pragma once
 #include <vector>
 
 #include "manylight/kernel/point_vpl.h"
+#include "manylight/stages.h"
 
 namespace ml {
 
@@ -57,6 +58,9 @@ class VSLKernel final : public VPLKernel {
   KernelEval eval_radius(const Scene& scene, const Receiver& r, const VPL& vpl, float radius) const;
   // Radii of the VPLs of the last prepare() (0 for VPLs that are not spheres).
   const std::vector<float>& radii() const { return radii_; }
+  // Per-VPL radii for the next prepare() (index j: VPL j; <= 0 or past the end: the rule).
+  void set_radii(std::vector<float> radii) { own_radii_ = std::move(radii); }
+  KernelBounds bounds() const override { return KernelBounds{kInfinity, true, radii_}; }
 
  private:
   // Per-VPL data decoded once per set (as PointVPLKernel does): frame, incident direction
@@ -73,12 +77,16 @@ class VSLKernel final : public VPLKernel {
   VSLOptions o_;
   PointVPLKernel point_;
   const VPLSet* prepared_set_ = nullptr;
-  std::vector<float> radii_;
+  std::vector<float> radii_, own_radii_;
   std::vector<Prepared> prepared_;
 };
 
 // Distance from each point to its k-th nearest other point (kd-tree; k >= 1). With fewer than
 // k + 1 points, the distance to the farthest one (0 for a single point).
 std::vector<float> kth_nearest_distances(const std::vector<Vec3>& points, int k);
+
+// The kernel row `vsl`: parameters vsl_radius, vsl_k, vsl_factor, vsl_samples, vsl_max_radius.
+std::unique_ptr<VPLKernel> create_vsl_kernel(const ParamSet& params);
+std::vector<StageParam> vsl_kernel_params();
 
 }  // namespace ml

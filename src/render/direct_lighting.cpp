@@ -1,4 +1,4 @@
-#include "integrators/direct_lighting.h"
+#include "render/direct_lighting.h"
 
 #include <cmath>
 

@@ -20,6 +20,14 @@ struct Receiver {
   Vec3 origin_front, origin_back;
 };
 
+// One receiver sample of a pixel: the receiver and the weight its entries enter the pixel
+// with (the camera path's throughput over the pixel's sample count). Multidimensional
+// Lightcuts shades a pixel's samples together (a pixel group of the receiver pass).
+struct GatherSample {
+  Receiver r;
+  RGB weight;
+};
+
 inline void prepare_receiver(Receiver& r) {
   r.lambertian = r.si.bsdf->is_lambertian();
   if (r.lambertian) r.f_lambert = r.si.bsdf->f(r.ctx, r.wo, Vec3(0.f, 0.f, r.wo.z >= 0.f ? 1.f : -1.f));

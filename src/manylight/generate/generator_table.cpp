@@ -1,0 +1,14 @@
+// The generator rows (stages.h). A new generator: its file and one row here.
+#include "manylight/generate/random_walk.h"
+
+namespace ml {
+
+const std::vector<StageRow<VPLGenerator>>& generator_table() {
+  static const std::vector<StageRow<VPLGenerator>> table = {
+      {"random-walk", "light paths by random walks, a VPL at every vertex (Keller 1997; §4.1, Eq. 6)", "",
+       &random_walk_params, &create_random_walk_generator},
+  };
+  return table;
+}
+
+}  // namespace ml
