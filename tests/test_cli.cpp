@@ -13,6 +13,7 @@
 #include <string>
 
 #include "core/image.h"
+#include "render/stats.h"
 
 namespace fs = std::filesystem;
 
@@ -80,26 +81,156 @@ TEST(Cli, SameSeedSameBytesAcrossThreadCounts) {
 }
 
 TEST(Cli, TimeLimitStopsNearTheBudget) {
+  // `ir` renders exactly --passes passes (1) without a budget; with one it keeps adding passes
+  // until the budget is spent, and stops near it.
   fs::path d = temp_dir("time");
-  Result r = run("render --width 32 --height 32 --time-limit 1 -o " + (d / "t.exr").string() + " --stats-json " +
-                 (d / "s.json").string());
-  ASSERT_EQ(r.code, 0) << r.output;
-  std::ifstream js(d / "s.json");
-  std::stringstream ss;
-  ss << js.rdbuf();
-  auto pos = ss.str().find("\"passes\": ");
-  ASSERT_NE(pos, std::string::npos);
-  EXPECT_GT(std::stoi(ss.str().substr(pos + 10)), 1);  // more than one pass fit in a second
+  auto passes = [&](const std::string& extra) {
+    Result r = run("render --method ir --vpls 100 --width 32 --height 32 -q -o " + (d / "t.exr").string() +
+                   " --stats-json " + (d / "s.json").string() + extra);
+    EXPECT_EQ(r.code, 0) << r.output;
+    std::ifstream js(d / "s.json");
+    std::stringstream ss;
+    ss << js.rdbuf();
+    auto pos = ss.str().find("\"passes\": ");
+    EXPECT_NE(pos, std::string::npos) << ss.str();
+    return pos == std::string::npos ? -1 : std::stoi(ss.str().substr(pos + 10));
+  };
+  EXPECT_EQ(passes(""), 1);
+  ml::Timer t;
+  EXPECT_GT(passes(" --time-limit 1"), 3);
+  const double wall = t.seconds();
+  EXPECT_GT(wall, 0.9);
+  EXPECT_LT(wall, 10.0);  // the whole command, loading included, on a shared machine
 }
 
 TEST(Cli, CompareReportsErrors) {
   std::string ref = shared("references/cornell-box/reference.exr");
   Result same = run("compare " + ref + " " + ref);
   ASSERT_EQ(same.code, 0) << same.output;
-  EXPECT_NE(same.output.find("relmse=0"), std::string::npos) << same.output;
+  EXPECT_NE(same.output.find("relmse=0.000000e+00 "), std::string::npos) << same.output;
   Result diff = run("compare " + shared("references/cornell-box/half-a.exr") + " " + ref);
   ASSERT_EQ(diff.code, 0) << diff.output;
-  EXPECT_EQ(diff.output.find("relmse=0 "), std::string::npos) << diff.output;
+  const size_t at = diff.output.find("relmse=");
+  ASSERT_NE(at, std::string::npos) << diff.output;
+  const double rel = std::strtod(diff.output.c_str() + at + 7, nullptr);
+  EXPECT_GT(rel, 1e-5) << diff.output;  // a half-sample render against the full reference
+  EXPECT_LT(rel, 1.0) << diff.output;
+}
+
+TEST(Cli, CompareWritesAnErrorImage) {
+  fs::path d = temp_dir("error-image");
+  std::string ref = shared("references/cornell-box/reference.exr");
+  Result r = run("compare " + shared("references/cornell-box/half-a.exr") + " " + ref + " --error-image " +
+                 (d / "err.exr").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  ml::Image err = ml::read_image((d / "err.exr").string()), reference = ml::read_image(ref);
+  EXPECT_EQ(err.width, reference.width);
+  EXPECT_EQ(err.height, reference.height);
+  EXPECT_GT(err.mean().luminance(), 0.f);
+  Result same = run("compare " + ref + " " + ref + " --error-image " + (d / "zero.exr").string());
+  ASSERT_EQ(same.code, 0) << same.output;
+  ml::Image zero = ml::read_image((d / "zero.exr").string());
+  EXPECT_LT(zero.mean().luminance(), err.mean().luminance());
+}
+
+TEST(Cli, ReferenceLogsTheErrorAfterEveryPass) {
+  fs::path d = temp_dir("reference");
+  const std::string base = "render --method ir --vpls 100 --passes 3 --width 16 --height 16 --seed 4 -q ";
+  ASSERT_EQ(run(base + "-o " + (d / "ref.exr").string()).code, 0);
+  Result r = run(base + "-o " + (d / "again.exr").string() + " --reference " + (d / "ref.exr").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  // Three passes logged; the last equals the reference bit for bit (same seed and options).
+  EXPECT_NE(r.output.find("pass 0: 1 spp"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("pass 2: 3 spp"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("pass 2: 3 spp, "), std::string::npos) << r.output;
+  const size_t last = r.output.find("pass 2:");
+  EXPECT_NE(r.output.find("relMSE 0.000000e+00", last), std::string::npos) << r.output;
+  const size_t first = r.output.find("pass 0:");
+  EXPECT_EQ(r.output.substr(first, r.output.find('\n', first) - first).find("relMSE 0.000000e+00"), std::string::npos)
+      << r.output;
+}
+
+TEST(Cli, DefinesSetTheScenesParameters) {
+  fs::path d = temp_dir("defines");
+  const std::string xml = (d / "s.xml").string();
+  std::ofstream(xml) << "<scene version=\"0.6.0\"><default name=\"res\" value=\"8\"/>"
+                        "<sensor type=\"perspective\"><float name=\"fov\" value=\"40\"/>"
+                        "<film type=\"hdrfilm\"><integer name=\"width\" value=\"$res\"/>"
+                        "<integer name=\"height\" value=\"$res\"/></film></sensor>"
+                        "<shape type=\"sphere\"><point name=\"center\" x=\"0\" y=\"0\" z=\"3\"/>"
+                        "<emitter type=\"area\"><rgb name=\"radiance\" value=\"1\"/></emitter></shape></scene>";
+  ASSERT_EQ(run("render " + xml + " --spp 1 -q -o " + (d / "a.exr").string()).code, 0);
+  Result r = run("render " + xml + " -D res=12 --spp 1 -q -o " + (d / "b.exr").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(ml::read_image((d / "a.exr").string()).width, 8);
+  EXPECT_EQ(ml::read_image((d / "b.exr").string()).width, 12);
+}
+
+TEST(Cli, MaxDepthExposureAndHideEmittersReachTheImage) {
+  fs::path d = temp_dir("depth-exposure");
+  const std::string base = "render --method path --spp 4 --width 16 --height 16 --seed 2 -q ";
+  ASSERT_EQ(run(base + "-o " + (d / "full.exr").string() + " -o " + (d / "full.png").string()).code, 0);
+  ASSERT_EQ(run(base + "--max-depth 1 -o " + (d / "emit.exr").string()).code, 0);
+  ASSERT_EQ(run(base + "--max-depth 2 -o " + (d / "direct.exr").string()).code, 0);
+  ASSERT_EQ(run(base + "--exposure 2 -o " + (d / "bright.png").string()).code, 0);
+  ASSERT_EQ(run(base + "-p hide_emitters=true -o " + (d / "hidden.exr").string()).code, 0);
+  const float full = ml::read_image((d / "full.exr").string()).mean().luminance();
+  const float emit = ml::read_image((d / "emit.exr").string()).mean().luminance();
+  const float direct = ml::read_image((d / "direct.exr").string()).mean().luminance();
+  const float hidden = ml::read_image((d / "hidden.exr").string()).mean().luminance();
+  // Mitsuba's convention: 1 = emitters seen directly, 2 = direct light.
+  EXPECT_LT(emit, direct);
+  EXPECT_LT(direct, full);
+  EXPECT_GT(emit, 0.f);  // the light in view
+  EXPECT_LT(hidden, full);  // the light itself is no longer seen
+  EXPECT_GT(ml::read_image((d / "bright.png").string()).mean().luminance(),
+            ml::read_image((d / "full.png").string()).mean().luminance());
+}
+
+TEST(Cli, StageOptionsReachThePipeline) {
+  // Each of --generator, --kernel, --evaluator, --compensation selects its row: -v prints the
+  // integrator with its stages, and a bad name is refused naming the option.
+  fs::path d = temp_dir("stage-options");
+  auto verbose = [&](const std::string& options) {
+    return run("render --vpls 100 --width 8 --height 8 -v -q " + options + " -o " + (d / "o.exr").string());
+  };
+  struct Case {
+    const char* options;
+    const char* printed;
+  };
+  for (const Case& c : {Case{"--generator random-walk", "random-walk VPLs"},
+                        Case{"--kernel vsl", "virtual spherical lights"},
+                        Case{"--evaluator lightcuts", "evaluator: lightcuts"},
+                        Case{"--evaluator mrcs", "evaluator: MRCS"},
+                        Case{"--clamp 4 --compensation path", "path-traced bias compensation"},
+                        Case{"--clamp 4 --compensation local", "local VPLs"}}) {
+    Result r = verbose(c.options);
+    EXPECT_EQ(r.code, 0) << c.options << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.printed), std::string::npos) << c.options << "\n" << r.output;
+  }
+  for (const char* option : {"--generator", "--kernel", "--evaluator", "--compensation"}) {
+    Result r = verbose(std::string(option) + " nonsense");
+    EXPECT_NE(r.code, 0) << option;
+    EXPECT_NE(r.output.find(std::string(option) + ": unknown"), std::string::npos) << option << "\n" << r.output;
+  }
+  // A stage option alone picks the many-light `ir` preset rather than the scene's path tracer.
+  Result alone = run("render --evaluator lightcuts --vpls 100 --width 8 --height 8 -o " + (d / "o.exr").string());
+  EXPECT_EQ(alone.code, 0) << alone.output;
+  EXPECT_EQ(alone.output.rfind("ir: ", 0), 0u) << alone.output;
+  // Two stages that cannot work together: refused before rendering, naming both.
+  Result clash = verbose("--method mdlc --kernel vsl");
+  EXPECT_NE(clash.code, 0);
+  EXPECT_NE(clash.output.find("evaluator 'mdlc'"), std::string::npos) << clash.output;
+  EXPECT_NE(clash.output.find("kernel 'vsl'"), std::string::npos) << clash.output;
+}
+
+TEST(Cli, MethodsListsPresetsAndEveryStageRow) {
+  Result r = run("methods");
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* needle : {"lightcuts", "= random-walk x point x lightcuts x none, direct=vpl", "generators (--generator)",
+                             "kernels (--kernel)", "evaluators (--evaluator)", "compensations (--compensation)",
+                             "vsl_radius (0)", "threshold (0.02)", "compensation_depth (4)", "local_vpls (64)"})
+    EXPECT_NE(r.output.find(needle), std::string::npos) << needle;
 }
 
 TEST(Cli, RegionsMasksFeedCompare) {
@@ -214,15 +345,23 @@ TEST(Cli, EveryManyLightMethodRendersEveryScene) {
 
 TEST(Cli, SingularityOptionSelectsTheMethod) {
   fs::path d = temp_dir("singularity");
-  for (const char* mode : {"clamp", "compensate", "screen-space", "local"}) {
-    Result r = run("render --method ir --vpls 50 --clamp 5 --singularity " + std::string(mode) +
+  // Each mode selects its kernel or compensation: -v prints the integrator's stages.
+  struct Mode {
+    const char* mode;
+    const char* printed;
+  };
+  for (const Mode& m : {Mode{"clamp", "no compensation"}, Mode{"compensate", "path-traced bias compensation"},
+                        Mode{"screen-space", "screen-space compensation"}, Mode{"local", "local VPLs"}}) {
+    Result r = run("render --method ir --vpls 50 --clamp 5 -v --singularity " + std::string(m.mode) +
                    " --width 16 --height 16 -o " + (d / "o.exr").string());
-    EXPECT_EQ(r.code, 0) << mode << "\n" << r.output;
+    EXPECT_EQ(r.code, 0) << m.mode << "\n" << r.output;
+    EXPECT_NE(r.output.find(m.printed), std::string::npos) << m.mode << "\n" << r.output;
   }
   for (const char* method : {"ir", "lightcuts", "stochastic-lightcuts", "mrcs", "lightslice", "importance-caching"}) {
-    Result vsl = run("render --method " + std::string(method) + " --vpls 50 --clamp none --singularity vsl --width 16 --height 16 -o " +
-                     (d / "o.exr").string());
+    Result vsl = run("render --method " + std::string(method) +
+                     " --vpls 50 --clamp none -v --singularity vsl --width 16 --height 16 -o " + (d / "o.exr").string());
     EXPECT_EQ(vsl.code, 0) << method << "\n" << vsl.output;
+    EXPECT_NE(vsl.output.find("kernel: virtual spherical lights"), std::string::npos) << method << "\n" << vsl.output;
   }
   Result bad = run("render --method ir --vpls 50 --singularity sometimes --width 8 --height 8 -o " + (d / "o.exr").string());
   EXPECT_NE(bad.code, 0);
