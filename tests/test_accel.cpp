@@ -7,6 +7,7 @@
 #include "accel/accel.h"
 #include "core/rng.h"
 #include "core/sampling.h"
+#include "scene/mesh.h"
 
 using namespace ml;
 
@@ -32,6 +33,13 @@ bool ray_triangle(const Ray& r, const Vec3& a, const Vec3& b, const Vec3& c, dou
   return true;
 }
 
+// The BVH over scene meshes (Accel sees positions and indices only).
+Accel make_accel(const std::vector<TriangleMesh>& meshes) {
+  std::vector<AccelMesh> geometry;
+  for (const TriangleMesh& m : meshes) geometry.push_back(AccelMesh{m.positions, m.indices});
+  return Accel(geometry);
+}
+
 std::vector<TriangleMesh> random_meshes(PCG32& rng, int n_meshes, int tris_per_mesh) {
   std::vector<TriangleMesh> meshes(n_meshes);
   for (auto& m : meshes) {
@@ -51,7 +59,7 @@ std::vector<TriangleMesh> random_meshes(PCG32& rng, int n_meshes, int tris_per_m
 TEST(Accel, ClosestHitMatchesBruteForce) {
   PCG32 rng(3, 5);
   auto meshes = random_meshes(rng, 3, 60);
-  Accel accel(meshes);
+  Accel accel = make_accel(meshes);
   int hits = 0;
   for (int i = 0; i < 2000; ++i) {
     Ray r{Vec3(rng.next_float() * 6 - 3, rng.next_float() * 6 - 3, rng.next_float() * 6 - 3),
@@ -91,7 +99,7 @@ TEST(Accel, ClosestHitMatchesBruteForce) {
 TEST(Accel, OcclusionAndBatchAgree) {
   PCG32 rng(9, 1);
   auto meshes = random_meshes(rng, 2, 80);
-  Accel accel(meshes);
+  Accel accel = make_accel(meshes);
   std::vector<Ray> rays;
   for (int i = 0; i < 1500; ++i) {
     Vec3 a(rng.next_float() * 6 - 3, rng.next_float() * 6 - 3, rng.next_float() * 6 - 3);
@@ -118,7 +126,7 @@ TEST(Accel, RespectsRayInterval) {
   TriangleMesh m;
   m.positions = {Vec3(-1, -1, 2), Vec3(1, -1, 2), Vec3(0, 1, 2)};
   m.indices = {0, 1, 2};
-  Accel accel({m});
+  Accel accel = make_accel({m});
   Ray r{Vec3(0, 0, 0), Vec3(0, 0, 1), 0.f, kInfinity};
   Hit h;
   ASSERT_TRUE(accel.intersect(r, h));
@@ -132,7 +140,7 @@ TEST(Accel, RespectsRayInterval) {
 }
 
 TEST(Accel, EmptySceneHitsNothing) {
-  Accel accel({});
+  Accel accel = make_accel({});
   Hit h;
   EXPECT_FALSE(accel.intersect(Ray{Vec3(0, 0, 0), Vec3(0, 0, 1)}, h));
 }

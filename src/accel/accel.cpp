@@ -17,7 +17,7 @@ void embree_error(void*, RTCError code, const char* str) {
 }
 }  // namespace
 
-Accel::Accel(const std::vector<TriangleMesh>& meshes) {
+Accel::Accel(std::span<const AccelMesh> meshes) {
   device_ = rtcNewDevice("verbose=0");
   if (!device_) fail("Embree: could not create a device (error {})", int(rtcGetDeviceError(nullptr)));
   rtcSetDeviceErrorFunction(device_, embree_error, nullptr);
@@ -25,7 +25,7 @@ Accel::Accel(const std::vector<TriangleMesh>& meshes) {
   rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
   rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_NONE);
   for (size_t m = 0; m < meshes.size(); ++m) {
-    const TriangleMesh& mesh = meshes[m];
+    const AccelMesh& mesh = meshes[m];
     RTCGeometry geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
     // Embree reads 16-byte-strided float3 vertices (it may load 4 floats): pad each vertex.
     float* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
@@ -37,7 +37,7 @@ Accel::Accel(const std::vector<TriangleMesh>& meshes) {
       v[4 * i + 3] = 0.f;
     }
     unsigned* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                                   3 * sizeof(unsigned), mesh.triangle_count()));
+                                                                   3 * sizeof(unsigned), mesh.indices.size() / 3));
     std::memcpy(idx, mesh.indices.data(), mesh.indices.size() * sizeof(unsigned));
     rtcCommitGeometry(geom);
     rtcAttachGeometryByID(scene_, geom, unsigned(m));

@@ -6,8 +6,8 @@
 #include <span>
 #include <vector>
 
-#include "scene/interaction.h"
-#include "scene/mesh.h"
+#include "core/ray.h"
+#include "core/vec.h"
 
 typedef struct RTCDeviceTy* RTCDevice;
 typedef struct RTCSceneTy* RTCScene;
@@ -29,9 +29,16 @@ struct alignas(16) PackedRay {
   bool occluded() const { return tfar < 0.f; }
 };
 
+// One triangle mesh as the BVH sees it: positions and 3 indices per triangle (the scene's
+// meshes, by reference; Hit::mesh is the index into the list given to Accel).
+struct AccelMesh {
+  std::span<const Vec3> positions;
+  std::span<const uint32_t> indices;
+};
+
 class Accel {
  public:
-  explicit Accel(const std::vector<TriangleMesh>& meshes);
+  explicit Accel(std::span<const AccelMesh> meshes);
   ~Accel();
   Accel(const Accel&) = delete;
   Accel& operator=(const Accel&) = delete;

@@ -3,9 +3,9 @@
 //
 // Why: Lightcuts bounds visibility by 1 (Walter et al. 2005 §4.2; §6.2 of the report), so a
 // cluster of environment directions that the scene itself blocks for every receiver is still
-// refined down to single lights, each paying a shadow ray that returns "occluded". In the
-// Sponza atrium 38% of 10^5 VPLs are sky directions and ~580 of a receiver's ~1030 directional
-// clusters lie below the horizon, where the building's floor and outer walls stop them.
+// refined down to single lights, each paying a shadow ray that returns "occluded" (in a
+// courtyard like Sponza's, most directional clusters lie below the horizon, where the floor
+// and outer walls stop them; figures in bench/RESULTS.md, "Figures from source comments").
 //
 // The test is geometry, not a heuristic. A ray from a point strictly inside the box that
 // escapes to infinity must cross the box's boundary; if it crosses a face that is tiled without
@@ -54,7 +54,7 @@ class SceneEnclosure {
   bool blocks(const Vec3& x, const Vec3& d_lo, const Vec3& d_hi) const { return blocks(x, x, d_lo, d_hi); }
   bool blocks(const Vec3& x, const Vec3& dir) const { return blocks(view(x), dir); }
   // One point's part of the test, computed once: brute force asks it for every directional
-  // VPL of every receiver (19k calls per receiver in Sponza at 10^5 lights).
+  // VPL of every receiver.
   struct View {
     Vec3 x;
     std::array<float, 6> h{};  // distance to each face's plane

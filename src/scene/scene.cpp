@@ -35,7 +35,10 @@ void Scene::build() {
   enclosure_ = SceneEnclosure::find(meshes, bounds_);
   center_ = bounds_.center();
   radius_ = std::max(1e-3f, length(bounds_.extent()) * 0.5f);
-  accel_ = std::make_unique<Accel>(meshes);
+  std::vector<AccelMesh> geometry;
+  geometry.reserve(meshes.size());
+  for (const TriangleMesh& m : meshes) geometry.push_back(AccelMesh{m.positions, m.indices});
+  accel_ = std::make_unique<Accel>(geometry);
   infinite_lights_.clear();
   for (size_t i = 0; i < lights.size(); ++i) {
     lights[i]->preprocess(center_, radius_);

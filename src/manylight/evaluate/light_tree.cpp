@@ -178,13 +178,11 @@ float cone_cos_of_box(const AABB& nb) {
   return m;
 }
 
-// The weight of a glossy node's mirror-cone angle against its size in the split metric. The
-// Modern Hall's uncapped cut at 10^5 lights (32x18 receivers) is 1066 / 1057 / 1058 / 1066 /
-// 1111 at weights 0.001 / 0.002 / 0.005 / 0.01 / 0.03, 1326 without the term and 1314 with
-// the cosine lobes' (1 - cos)^2.
+// The weight of a glossy node's mirror-cone angle against its size in the split metric (the
+// sweep that chose it: bench/RESULTS.md, "kGlossyConeWeight sweep").
 constexpr double kGlossyConeWeight = 0.003;
 // The share of a glossy node's peak lobe whose mirror directions set its off-mirror bands
-// (axis_relative_lobes; 0.5 and 0.9 measured within 1% of it in the Modern Hall).
+// (axis_relative_lobes; 0.5 and 0.9 measured within 1% of it: bench/RESULTS.md).
 constexpr double kLobeAxisQuantile = 0.75;
 
 // MirrorCone::cos_limit for a cone of mirror directions.
@@ -261,7 +259,7 @@ struct LightTree::Builder {
   // angle not above phi_k - dev, or by its peak below the first. Summed over the node's lights
   // [begin, end). delta is the deviation within which kLobeAxisQuantile of the lights' peak
   // lobes lie: the few lights far off the axis keep their peaks, instead of the cone's widest
-  // light setting the bands of all (Modern Hall, 10^5 VPLs, uncapped: average cut 1056 -> 961).
+  // light setting the bands of all (the cut this saves: bench/RESULTS.md, session 7).
   void axis_relative_lobes(size_t begin, size_t end, MirrorCone& m) const {
     if (!(m.cos_half > -1.f)) {  // no cone: every receiver gets the peak
       m.cos_limit = mirror_cos_limit(m.cos_half);

@@ -29,8 +29,8 @@
 // or 6D bounding box, and the axis and split minimising the sum over both sides of the
 // Lightcuts metric  I (diag^2 + c^2 (1 - cos half-angle)^2)  are taken (the cone is estimated
 // from the box of directions for this). Trying every axis instead of the widest costs twice
-// the build time and saves ~5% of the cut; mirror keys save ~9% of the Modern Hall's cut
-// (uncapped, 10^5 lights: 1968 -> 1798), because narrow mirror cones get off-mirror bounds. Degenerate keys split in half;
+// the build time and saves a few per cent of the cut; mirror keys save more on glossy scenes,
+// because narrow mirror cones get off-mirror bounds (bench/RESULTS.md). Degenerate keys split in half;
 // below depth 48 an object median guarantees O(log n) depth. Subtrees of >= 4096 lights are
 // built in parallel. Bounds are then computed bottom-up: box = union of child boxes, cone =
 // union of child cones (pbrt-v4's DirectionCone::Union, widened by a few ulps so that rounding
@@ -122,10 +122,9 @@ class LightTree {
   // The same from already classified lights (tests and other evaluators).
   void build(std::vector<TreeLight> lights, uint64_t seed);
   // Whether glossy omni lights split by their mirror directions too (6D keys; on by default).
-  // Lightcuts gains from it (narrow mirror cones get off-mirror bounds: the Modern Hall's
-  // uncapped cut 1968 -> 1798 at 10^5 lights); Stochastic Lightcuts loses, because its
-  // importance within spatially looser clusters is worse (the hall's relMSE at 8 passes
-  // 0.09-0.11 without, 0.29-0.33 with), so it turns them off.
+  // Lightcuts gains from it (narrow mirror cones get off-mirror bounds); Stochastic Lightcuts
+  // loses, because its importance within spatially looser clusters is worse, so it turns them
+  // off (both measured in bench/RESULTS.md, "Figures from source comments").
   void set_split_by_mirror(bool on) { split_by_mirror_ = on; }
 
   // Root of the tree of kind k, or kNone when no light has that kind.

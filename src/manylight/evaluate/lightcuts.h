@@ -16,8 +16,9 @@
 // With threshold -> 0 and max_cut >= the number of lights, every cluster that can contribute
 // is refined down to its lights and Lightcuts equals brute force (Eq. 8) up to rounding.
 //
-// Parameters: threshold (0.02), max_cut (1000), seed (0; mixed with a hash of the VPL set, it
-// picks the representatives when the tree is built).
+// Parameters (LightcutsOptions; the evaluator row `lightcuts`): threshold (0.02), max_cut
+// (1000), reconstruction (0). Representatives are picked when the tree is built, from a hash
+// of the VPL set and the kernel's radii (options' seed: tests only).
 #pragma once
 #include <memory>
 #include <span>

@@ -36,10 +36,10 @@
 // pairs with bound 0 are culled. With threshold -> 0 and max_cut >= receivers x lights the
 // result equals per-sample brute force (Eq. 8) averaged over the pixel's samples.
 //
-// Parameters: threshold (0.02), max_cut (0: kPairsPerSample = 1000 pairs per receiver sample of
-// the pixel, Lightcuts' per-receiver cap, so that MDLC never has a smaller budget than spp
-// separate lightcuts; a fixed 2000 for 8 samples left the Modern Hall's glossy pixels at the
-// cap, relMSE 0.106 against brute force instead of 7.7e-3), seed (0).
+// Parameters (MDLCOptions; the evaluator row `mdlc`): threshold (0.02), max_cut (0:
+// kPairsPerSample = 1000 pairs per receiver sample of the pixel, Lightcuts' per-receiver cap,
+// so that MDLC never has a smaller budget than spp separate lightcuts: a fixed cap leaves
+// glossy pixels at the cap), spp (0: --spp, else 8 receiver samples per pixel and pass).
 #pragma once
 #include <memory>
 #include <string>

@@ -15,15 +15,14 @@
 // cast. Visible: C is estimated by its representative's unoccluded value and refined as
 // usual, its children taken as visible too without asking again (a part of C that a corner
 // culled as unreachable is then visible rather than traced). Occluded: C is discarded whole — it contributes nothing and is neither shaded nor
-// refined (Walter's rule; this is what shrinks the cuts where most light is blocked: in
-// Sponza at 2x10^4 lights the reconstructed pixels' cuts are ~110 clusters against the
-// samples' ~830). Where the corners disagree — a shadow boundary crosses the block — or say
+// refined (Walter's rule; this is what shrinks the cuts where most light is blocked: the
+// reconstructed pixels' cuts are a fraction of the samples', bench/RESULTS.md). Where the corners disagree — a shadow boundary crosses the block — or say
 // nothing, the shadow ray is cast as in Lightcuts. With spacing 1 every pixel is a sample and
 // the result is Lightcuts'.
 //
 // Like Walter's, this is an interpolation: a shadow smaller than a block that no corner sees
-// is missed. The samples' share of the pixels falls with resolution (Sponza, spacing 8: 61% at
-// 160x90, 40% at 320x180, 26% at 640x360), and so does the cost.
+// is missed. The samples' share of the pixels falls with resolution, and so does the cost
+// (bench/RESULTS.md, reconstruction cuts).
 //
 // Several anti-aliasing samples per pixel share one set of samples, as Walter's eye rays of a
 // pixel do: shade() keeps its decisions in a ReconstructionPlan, and shade_again() shades the

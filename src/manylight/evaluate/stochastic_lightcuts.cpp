@@ -58,8 +58,8 @@ RGB StochasticLightcutsEvaluator::shade(const Scene& scene, const Receiver& r, c
   leaves.clear();
   // No grazing bands or f_max clamp for glossy receivers here: with them the cut stops
   // refining the receiver's own floor (its clusters' bounds fall), and sampling inside those
-  // large, nearby clusters by the distance-clamped importance is poor. Modern Hall, 160x90,
-  // 10^4 VPLs, 8 passes: relMSE 0.7-9 with them, 0.09-0.11 without (0.12-0.16 before either).
+  // large, nearby clusters by the distance-clamped importance is poor (the relMSE with and
+  // without them: bench/RESULTS.md, "Figures from source comments").
   const ReceiverBounds rb = make_receiver_bounds(scene, r, kernel, false);
   // Sphere kernels need their radii in the tree.
   if (rb.spheres && !tree_.has_radii() && tree_.light_count() > 0)

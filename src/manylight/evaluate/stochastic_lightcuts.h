@@ -15,7 +15,8 @@
 // The random numbers of a receiver come from (seed, a hash of the VPL set, the receiver's
 // position and direction): the image is the same for any thread count.
 //
-// Parameters: cut_size (32), seed (0).
+// Parameters (StochasticLightcutsOptions; the evaluator row `stochastic-lightcuts`): cut_size (32);
+// the options' seed is for tests (set_seed), not a command-line parameter.
 #pragma once
 #include <memory>
 #include "manylight/evaluate/evaluator.h"

@@ -52,8 +52,8 @@ class PointVPLKernel final : public VPLKernel {
   };
   static_assert(sizeof(Prepared) == 48, "one entry per VPL in the hot loops: keep it 48 bytes");
   // Non-Lambertian Surface VPLs: what eval() would otherwise decode and look up per receiver
-  // (the frame, the incident direction, and the textures: 5% of the Modern Hall's Lightcuts
-  // profile was BitmapTexture::eval of the wood and tile VPLs).
+  // (the frame, the incident direction, and the textures, whose lookups showed in Lightcuts'
+  // profile on textured glossy scenes: bench/RESULTS.md).
   struct Glossy {
     const BSDF* bsdf;  // the VPL's BSDF with its textures at the VPL's uv (owned by baked_)
     Frame frame;       // around the VPL's normal

@@ -36,14 +36,12 @@ struct VSLOptions {
   int k = 10;             // density rule: k-th nearest neighbour ...
   // ... distance times this. 0.25, not 1: spheres as large as the 10th-neighbour distance
   // overlap the scene's geometry where VPLs are sparse (the sphere cone over-counts light
-  // near d ~ r): Sponza, 10^4 VPLs, image mean +52% over point VPLs at 1, +9% at 0.5, +2% at
-  // 0.25; the Cornell box is within 1.5% at all three.
+  // near d ~ r; measured in bench/RESULTS.md, "Figures from source comments").
   float k_factor = 0.25f;
   int samples = 4;        // cone directions per matrix entry
   // Cap on density-rule radii, a fraction of the scene's bounding radius (0: none). Sparse
   // VPL sets give spheres wider than the scene's features, and the sphere's cone then
-  // over-counts: Sponza, 100 VPLs per pass, density rule uncapped: image mean 2.3x the point
-  // VPLs'; fixed radii 0.01 / 0.024 / 0.048 R: +0.2% / +5% / +76%.
+  // over-counts (bench/RESULTS.md, "Figures from source comments").
   float max_radius = 0.025f;
 };
 

@@ -44,8 +44,8 @@ class RoughPlastic final : public BSDF {
     for (int i = 0; i < kTableRes; ++i) {
       float mu = float(i) / float(kTableRes - 1);
       // Resolutions keep the quadrature error below ~1e-3 (external, smooth in m) and ~4e-3
-      // (internal, where total internal reflection makes F discontinuous), at ~40 ms per
-      // Beckmann material and ~5 ms per GGX one.
+      // (internal, where total internal reflection makes F discontinuous); their build cost
+      // is in bench/RESULTS.md, "Figures from source comments".
       transmittance_[size_t(i)] = 1.f - microfacet_dielectric_albedo(distr_, mu, eta_, 24);
       internal[size_t(i)] = microfacet_dielectric_albedo(distr_, mu, 1.f / eta_, 32);
     }
