@@ -40,4 +40,14 @@ struct Hit {
   bool valid() const { return mesh != ~0u; }
 };
 
+// Where a surface's shading normal differs from its geometric one: whether direction d (any
+// length, dot_shading = dot(shading normal, d), dot_geometric = dot(geometric normal turned to
+// the shading hemisphere, d)) leaves on a side both agree on, with the geometric cosine clear
+// of the tangent plane. Light along the surface itself (a pair of points on one face, where
+// visibility is undefined and only the bent shading cosine would light them) counts as not.
+inline constexpr float kMinGeometricCos = 1e-3f;
+inline bool consistent_side(float dot_shading, float dot_geometric, float len2_d) {
+  return dot_shading * dot_geometric > 0.f && dot_geometric * dot_geometric > kMinGeometricCos * kMinGeometricCos * len2_d;
+}
+
 }  // namespace ml

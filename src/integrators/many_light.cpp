@@ -123,6 +123,8 @@ bool ManyLightIntegrator::trace(const Scene& scene, const Ray& camera_ray, Sampl
     if (si.light >= 0) L += beta * scene.lights[size_t(si.light)]->le(si.ns(), -ray.d);
     if (max_depth_ >= 0 && depth >= max_depth_) return false;
     const BSDF& bsdf = *si.bsdf;
+    // Seen from below one of its normals the surface sends nothing (no shading-normal leaks).
+    if (!si.same_side_of_both_normals(-ray.d)) return false;
     r = Receiver{si, si.to_local(-ray.d), BSDFContext{si.uv, TransportMode::Radiance}};
     if (bsdf.has_non_delta()) {
       // Direct light: path length depth + 1.
@@ -136,8 +138,10 @@ bool ManyLightIntegrator::trace(const Scene& scene, const Ray& camera_ray, Sampl
     float u_lobe = sampler.next_1d();
     BSDFSample bs = bsdf.sample(r.ctx, r.wo, u_lobe, sampler.next_2d());
     if (!bs.valid()) return false;
+    const Vec3 wi_world = si.to_world(bs.wi);
+    if (!si.same_side_of_both_normals(wi_world)) return false;
     beta *= bs.weight;
-    ray = si.spawn(si.to_world(bs.wi));
+    ray = si.spawn(wi_world);
   }
 }
 

@@ -1,5 +1,5 @@
 // The virtual point light record (§3.2 of the report): what a light-path vertex leaves
-// behind so that it can light any receiver later. 48 bytes, so 10^6 VPLs take 48 MB. A
+// behind so that it can light any receiver later. 52 bytes, so 10^6 VPLs take 52 MB. A
 // kernel's own per-VPL data (a virtual spherical light's radius) stays in the kernel.
 //
 // A VPL lights a receiver x through one of four kernels, chosen by `type`:
@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "core/color.h"
+#include "core/ray.h"
 #include "core/vec.h"
 
 namespace ml {
@@ -54,6 +55,11 @@ struct VPL {
   RGB flux;            // Surface: Φ arriving; Oriented: 1/pdf; Directional: irradiance; LightRef: 1
   Vec2 uv;             // Surface: texture coordinates for the BSDF at the VPL
   uint32_t index_type = 0;  // low 24 bits: BSDF index (Surface) or light index; high 8: VPLType
+  // Surface: the geometric normal, turned to the shading normal's hemisphere. Light leaves
+  // only toward directions on the same side of both (no shading-normal leaks); where the
+  // two are equal (flat shading) the test cannot fail. Others: the same as n_oct. 0: not set
+  // (records made by hand), taken as flat.
+  uint32_t ng_oct = 0;
   uint32_t depth = 0;  // light-path vertex index (0 = on the light): max_depth filtering, stats
 
   VPLType type() const { return VPLType(index_type >> 24); }
@@ -61,8 +67,15 @@ struct VPL {
   void set_index_type(uint32_t index, VPLType t) { index_type = (index & 0xffffffu) | (uint32_t(t) << 24); }
   Vec3 normal() const { return decode_octahedral(n_oct); }
   Vec3 incident() const { return decode_octahedral(wi_oct); }
+  Vec3 geometric_normal() const { return decode_octahedral(ng_oct); }
+  bool smooth() const { return ng_oct != 0 && ng_oct != n_oct; }
+  // Whether light may leave toward world direction w (unnormalised): on the same side of the
+  // shading and the geometric normal (always true for flat shading).
+  bool emits_toward(const Vec3& w) const {
+    return !smooth() || consistent_side(dot(normal(), w), dot(geometric_normal(), w), length_squared(w));
+  }
 };
-static_assert(sizeof(VPL) == 48, "keep the VPL record compact");
+static_assert(sizeof(VPL) == 52, "keep the VPL record compact");
 
 struct VPLSet {
   std::vector<VPL> vpls;

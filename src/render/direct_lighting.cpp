@@ -16,6 +16,8 @@ RGB sample_light_mis(const Scene& scene, const SurfaceInteraction& si, const Vec
   if (!s.valid()) return RGB(0.f);
   // Light from infinity that the scene's closed box stops (enclosure.h): zero, no ray needed.
   if (std::isinf(s.dist) && scene.enclosure().blocks(si.p, s.wi)) return RGB(0.f);
+  // No light through the surface (shading-normal leaks): both directions above both normals.
+  if (!si.same_side_of_both_normals(s.wi) || !si.same_side_of_both_normals(si.to_world(wo))) return RGB(0.f);
   Vec3 wi = si.to_local(s.wi);
   const BSDF& bsdf = *si.bsdf;
   RGB f = bsdf.f(ctx, wo, wi);
@@ -48,7 +50,9 @@ RGB estimate_direct(const Scene& scene, const SurfaceInteraction& si, const Vec3
   if (!bs.valid()) return L;
   // A delta lobe (a plastic's coating) reaches lights that light sampling never can: weight 1.
   const bool delta = (bs.lobe & kLobeSpecular) != 0;
-  Ray ray = si.spawn(si.to_world(bs.wi));
+  const Vec3 wi_world = si.to_world(bs.wi);
+  if (!si.same_side_of_both_normals(wi_world) || !si.same_side_of_both_normals(si.to_world(wo))) return L;
+  Ray ray = si.spawn(wi_world);
   SurfaceInteraction hit;
   ++counts.closest_rays;
   if (scene.intersect(ray, hit)) {

@@ -18,6 +18,12 @@ struct Receiver {
   RGB f_lambert;
   // Shadow-ray origins nudged to either side of the surface (see spawn_to).
   Vec3 origin_front, origin_back;
+  // No light leaks (SurfaceInteraction::same_side_of_both_normals): light arrives only from
+  // directions on the same side of the shading and the geometric normal. `ng_aligned` is the
+  // geometric normal turned to the shading normal's hemisphere (world); `smooth`: it differs
+  // from the shading normal, so the test can fail; `ng_local` is ng_aligned in the shading frame.
+  Vec3 ng_aligned, ng_local;
+  bool smooth = false;
 };
 
 // One receiver sample of a pixel: the receiver and the weight its entries enter the pixel
@@ -28,18 +34,40 @@ struct GatherSample {
   RGB weight;
 };
 
+// Whether light may arrive at r from local direction wi: on the same side of the shading and
+// the geometric normal (else it would come through the surface: a shading-normal leak).
+inline bool receiver_accepts(const Receiver& r, const Vec3& wi) {
+  return !r.smooth || consistent_side(wi.z, dot(wi, r.ng_local), length_squared(wi));
+}
+// The same for an unnormalised world direction d, given cx = dot(shading normal, d).
+inline bool receiver_accepts_world(const Receiver& r, const Vec3& d, float cx) {
+  return !r.smooth || consistent_side(cx, dot(r.ng_aligned, d), length_squared(d));
+}
+
 inline void prepare_receiver(Receiver& r) {
   r.lambertian = r.si.bsdf->is_lambertian();
   if (r.lambertian) r.f_lambert = r.si.bsdf->f(r.ctx, r.wo, Vec3(0.f, 0.f, r.wo.z >= 0.f ? 1.f : -1.f));
   r.origin_front = offset_ray_origin(r.si.p, r.si.ng);
   r.origin_back = offset_ray_origin(r.si.p, -r.si.ng);
+  r.ng_aligned = dot(r.si.ng, r.si.shading.n) >= 0.f ? r.si.ng : -r.si.ng;
+  r.ng_local = r.si.to_local(r.ng_aligned);
+  r.smooth = !(r.ng_aligned.x == r.si.shading.n.x && r.ng_aligned.y == r.si.shading.n.y &&
+               r.ng_aligned.z == r.si.shading.n.z);
+  // Seen from below one of its normals, the receiver reflects nothing toward wo: it becomes a
+  // black Lambertian receiver, which every kernel's fast path skips.
+  if (r.smooth && !receiver_accepts(r, r.wo)) {
+    r.lambertian = true;
+    r.f_lambert = RGB(0.f);
+  }
 }
+
 
 // f_x(wo, wi) (wi in the local shading frame): for Lambertian receivers the value computed
 // once, which is what the BSDF would return (no texture lookup per light). The side test is
 // TwoSided's; a one-sided Diffuse tests signs instead, which differs only where the product of
 // the two cosines underflows (both below ~1e-19), where the contribution, times |cos|, is 0.
 inline RGB receiver_f(const Receiver& r, const Vec3& wi) {
+  if (!receiver_accepts(r, wi)) return RGB(0.f);
   if (r.lambertian) return wi.z * r.wo.z > 0.f ? r.f_lambert : RGB(0.f);
   return r.si.bsdf->f(r.ctx, r.wo, wi);
 }

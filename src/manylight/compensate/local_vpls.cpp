@@ -41,6 +41,7 @@ std::vector<RGB> local_vpl_compensation(const Scene& scene, const std::vector<co
         BSDFSample bs = r0.si.bsdf->sample(r0.ctx, r0.wo, u_lobe, sampler.next_2d());
         if (!bs.valid() || (bs.lobe & kLobeSpecular)) continue;
         const Vec3 dir = r0.si.to_world(bs.wi);
+        if (!receiver_accepts(r0, bs.wi)) continue;  // through the surface: no leak
         SurfaceInteraction sy;
         ++lc.closest_rays;
         if (!scene.intersect(r0.si.spawn(dir), sy) || !sy.bsdf->has_non_delta()) continue;

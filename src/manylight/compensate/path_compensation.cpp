@@ -32,6 +32,7 @@ RGB PathCompensation::level(const Scene& scene, const Receiver& r, const VPLSet&
   // The kernel evaluates only the non-delta lobes, so only they were bounded.
   if (!bs.valid() || (bs.lobe & kLobeSpecular) || bs.weight.is_black()) return RGB(0.f);
   Vec3 w = x.to_world(bs.wi);
+  if (!receiver_accepts(r, bs.wi)) return RGB(0.f);  // through the surface: no leak
   SurfaceInteraction y;
   ++counts.closest_rays;
   if (!scene.intersect(x.spawn(w), y)) return RGB(0.f);  // environment VPLs are never bounded

@@ -57,8 +57,7 @@ namespace ml {
 inline RGB receiver_f(const Receiver& r, const Vec3& w, float& cos_x) {
   Vec3 wi = r.si.to_local(w);
   cos_x = std::abs(wi.z);
-  if (r.lambertian) return wi.z * r.wo.z > 0.f ? r.f_lambert : RGB(0.f);
-  return r.si.bsdf->f(r.ctx, r.wo, wi);
+  return receiver_f(r, wi);
 }
 
 struct ScreenPoint {

@@ -17,19 +17,18 @@ uint64_t hash_vpl_set(const VPLSet& set, std::span<const float> radii) {
   static_assert(sizeof(VPL) % sizeof(uint32_t) == 0, "VPL hashing reads whole words");
   uint64_t h = mix_bits(set.size() ^ (set.light_paths << 32));
   constexpr size_t kWords = sizeof(VPL) / sizeof(uint32_t);
-  // The kernel's radius is hashed where VPL records once held it (before the depth word), so
+  // The kernel's radius is hashed where VPL records once held it (the geometric normal's word,
+  // which the digest leaves out: it is a function of the surface the position is on), so
   // that digests, and with them the trees' representatives, stay what they were.
-  constexpr size_t kRadiusWord = offsetof(VPL, depth) / sizeof(uint32_t);
+  constexpr size_t kRadiusWord = offsetof(VPL, ng_oct) / sizeof(uint32_t);
+  static_assert(offsetof(VPL, depth) == offsetof(VPL, ng_oct) + sizeof(uint32_t), "the digest's word order");
   for (size_t j = 0; j < set.size(); ++j) {
     uint32_t w[kWords];
     std::memcpy(w, &set.vpls[j], sizeof(VPL));
     uint32_t radius_bits = 0;
     if (!radii.empty()) std::memcpy(&radius_bits, &radii[j], sizeof(float));
     uint64_t a = 0x9e3779b97f4a7c15ULL;
-    for (size_t k = 0; k < kWords; ++k) {
-      if (k == kRadiusWord) a = (a ^ radius_bits) * 0x100000001b3ULL;
-      a = (a ^ w[k]) * 0x100000001b3ULL;
-    }
+    for (size_t k = 0; k < kWords; ++k) a = (a ^ (k == kRadiusWord ? radius_bits : w[k])) * 0x100000001b3ULL;
     h = hash_combine(h, a);
   }
   return h;

@@ -38,7 +38,7 @@ void trace_light_path(const Scene& scene, const RandomWalkOptions& opt, Sampler&
     if (light.kind() == LightKind::Area) {
       VPL v;
       v.p = le.p;
-      v.n_oct = encode_octahedral(le.n);
+      v.n_oct = v.ng_oct = encode_octahedral(le.n);
       v.flux = RGB(1.f / (le.pdf_pos * pmf));  // times Le(y, ω) at evaluation: Le A / pmf
       v.set_index_type(uint32_t(l), VPLType::Oriented);
       out.vpls.push_back(v);
@@ -49,7 +49,7 @@ void trace_light_path(const Scene& scene, const RandomWalkOptions& opt, Sampler&
       LightSampleLi s = light.sample_li(scene.bounding_center(), sampler.next_2d());
       if (s.valid()) {
         VPL v;
-        v.n_oct = encode_octahedral(-s.wi);  // the direction light travels
+        v.n_oct = v.ng_oct = encode_octahedral(-s.wi);  // the direction light travels
         v.flux = s.L / (s.pdf * pmf);
         v.set_index_type(uint32_t(l), VPLType::Directional);
         out.vpls.push_back(v);
@@ -67,10 +67,15 @@ void trace_light_path(const Scene& scene, const RandomWalkOptions& opt, Sampler&
     if (!scene.intersect(ray, si)) break;
     const BSDF& bsdf = *si.bsdf;
     const Vec3 wi_world = -ray.d;  // toward the previous vertex
+    // Light arriving from below one of the normals came through the surface (a shading-normal
+    // leak): no VPL there, and the path ends (as below for the direction it leaves in).
+    if (!si.same_side_of_both_normals(wi_world)) break;
     if (bsdf.has_non_delta()) {
       VPL v;
       v.p = si.p;
       v.n_oct = encode_octahedral(si.ns());
+      // Flat shading gives the same code (the test can then never fail).
+      v.ng_oct = encode_octahedral(dot(si.ng, si.ns()) >= 0.f ? si.ng : -si.ng);
       v.wi_oct = encode_octahedral(wi_world);
       v.flux = beta;
       v.uv = si.uv;
@@ -88,7 +93,7 @@ void trace_light_path(const Scene& scene, const RandomWalkOptions& opt, Sampler&
     // Light leaks through shading normals: a direction on one side of the shading normal and
     // the other of the true surface would carry the path into closed objects (Mitsuba's rule:
     // stop there; so does the path tracer).
-    if (!si.same_side_of_both_normals(wi_world) || !si.same_side_of_both_normals(wi)) break;
+    if (!si.same_side_of_both_normals(wi)) break;
     // Shading-normal correction for adjoint transport (Veach 1997, §5.3): |wo.ng wi.ns| / |wo.ns wi.ng|.
     float denom = std::abs(dot(wi_world, si.ns()) * dot(wi, si.ng));
     float corr = denom > 0 ? std::abs(dot(wi_world, si.ng) * dot(wi, si.ns())) / denom : 0.f;

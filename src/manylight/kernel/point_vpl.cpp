@@ -49,6 +49,7 @@ KernelEval PointVPLKernel::eval(const Scene& scene, const Receiver& r, const VPL
       const Vec3 ny = vpl.normal();
       out = point_vpl_term(r, vpl.p, ny, vpl.flux, g_bound_, [&](const Vec3& w) {
         if (vpl.type() == VPLType::Oriented) return scene.lights[vpl.index()]->le(ny, -w);  // one-sided emission
+        if (!vpl.emits_toward(-w)) return RGB(0.f);  // no shading-normal leak at the VPL
         const Frame fr = Frame::from_normal(ny);
         return scene.bsdfs[vpl.index()]->f(BSDFContext{vpl.uv, TransportMode::Radiance}, fr.to_local(-w),
                                            fr.to_local(vpl.incident()));
@@ -98,6 +99,7 @@ void PointVPLKernel::prepare(const Scene& scene, const VPLSet& vpls) {
   prepared_.resize(vpls.size());
   glossy_.clear();
   baked_.clear();
+  ng_.clear();
   for (size_t j = 0; j < vpls.size(); ++j) {
     const VPL& v = vpls.vpls[j];
     Prepared& c = prepared_[j];
@@ -109,6 +111,11 @@ void PointVPLKernel::prepare(const Scene& scene, const VPLSet& vpls) {
     c.depth = v.depth;
     c.incident_side = 1;
     c.glossy = kNoGlossy;
+    c.smooth = v.type() == VPLType::Surface && v.smooth();
+    if (c.smooth) {
+      if (ng_.empty()) ng_.resize(vpls.size());
+      ng_[j] = v.geometric_normal();
+    }
     if (v.type() == VPLType::Surface) {
       const BSDF& b = *scene.bsdfs[v.index()];
       if (b.is_lambertian()) {
@@ -125,6 +132,7 @@ void PointVPLKernel::prepare(const Scene& scene, const VPLSet& vpls) {
         g.ctx = BSDFContext{v.uv, TransportMode::Radiance};
         g.frame = Frame::from_normal(c.n);
         g.wi_local = g.frame.to_local(v.incident());
+        g.ng = v.geometric_normal();
         g.bsdf = &b;
         if (BSDFRef at_uv = b.with_textures_at(g.ctx)) {
           g.bsdf = at_uv.get();
@@ -143,6 +151,7 @@ KernelEval PointVPLKernel::eval_glossy(const Receiver& r, const Prepared& c) con
   if (c.depth > r.max_vpl_depth) return KernelEval{};
   const Glossy& g = glossy_[c.glossy];
   return finish(point_vpl_term(r, c.p, c.n, c.flux_f, g_bound_, [&](const Vec3& w) {
+    if (c.smooth && !consistent_side(dot(c.n, w), dot(g.ng, w), 1.f)) return RGB(0.f);  // no leak at the VPL
     return g.bsdf->f(g.ctx, g.frame.to_local(-w), g.wi_local);
   }));
 }
@@ -155,7 +164,7 @@ KernelEval PointVPLKernel::eval_index(const Scene& scene, const Receiver& r, con
     KernelEval out;
     Vec3 w = -c.n;
     float cos_x = dot(r.si.shading.n, w);
-    if (cos_x * r.wo.z <= 0.f || r.f_lambert.is_black()) return out;
+    if (cos_x * r.wo.z <= 0.f || r.f_lambert.is_black() || !receiver_accepts_world(r, w, cos_x)) return out;
     if (scene.enclosure().blocks(r.si.p, w)) return out;
     out.unbounded = out.value = r.f_lambert * c.flux_f * std::abs(cos_x);
     out.shadow = Ray{dot(w, r.si.ng) > 0.f ? r.origin_front : r.origin_back, w, 0.f, kInfinity};
@@ -171,7 +180,9 @@ KernelEval PointVPLKernel::eval_index(const Scene& scene, const Receiver& r, con
   // Side tests on the unnormalised vector first: most pairs face away and stop here.
   Vec3 d = c.p - r.si.p;
   float cx = dot(r.si.shading.n, d), cy = -dot(c.n, d);
-  if (cx * r.wo.z <= 0.f || cy * c.incident_side <= 0.f) return out;
+  if (cx * r.wo.z <= 0.f || cy * c.incident_side <= 0.f || !receiver_accepts_world(r, d, cx)) return out;
+  // Toward the receiver (-d) on a side of the VPL both its normals agree on.
+  if (c.smooth && !consistent_side(cy, -dot(ng_[j], d), length_squared(d))) return out;
   float dist2 = length_squared(d);
   if (!(dist2 > 0.f) || c.flux_f.is_black() || r.f_lambert.is_black()) return out;
   float G = std::abs(cx * cy) / (dist2 * dist2);  // cos_x cos_y / d^2 with unnormalised d
@@ -199,7 +210,8 @@ size_t PointVPLKernel::eval_batch(const Scene& scene, const Receiver& r, const V
       if (c.depth > r.max_vpl_depth) continue;
       Vec3 d = c.p - x;
       float cx = dot(nx, d), cy = -dot(c.n, d);
-      if (cx * wo_side <= 0.f || cy * c.incident_side <= 0.f) continue;
+      if (cx * wo_side <= 0.f || cy * c.incident_side <= 0.f || !receiver_accepts_world(r, d, cx)) continue;
+      if (c.smooth && !consistent_side(cy, -dot(ng_[j], d), length_squared(d))) continue;  // no leak at the VPL
       float dist2 = length_squared(d);
       if (!(dist2 > 0.f)) continue;
       float G = std::abs(cx * cy) / (dist2 * dist2);
@@ -214,7 +226,7 @@ size_t PointVPLKernel::eval_batch(const Scene& scene, const Receiver& r, const V
     } else if (c.directional) {
       Vec3 w = -c.n;
       float cos_x = dot(nx, w);
-      if (cos_x * wo_side <= 0.f || enclosure.blocks(sky, w)) continue;
+      if (cos_x * wo_side <= 0.f || !receiver_accepts_world(r, w, cos_x) || enclosure.blocks(sky, w)) continue;
       values[m] = r.f_lambert * c.flux_f * std::abs(cos_x);
       unbounded[m] = values[m].luminance();
       rays[m].set(Ray{dot(w, ng) > 0.f ? r.origin_front : r.origin_back, w, 0.f, kInfinity});

@@ -49,6 +49,7 @@ class PointVPLKernel final : public VPLKernel {
     int8_t incident_side;  // sign of dot(n, incident): a Lambertian VPL reflects to that side only
     bool fast;             // Lambertian Surface VPL
     bool directional;      // Directional VPL: n is the direction light travels
+    bool smooth;           // Surface VPL whose geometric normal (ng_[j]) differs from n
   };
   static_assert(sizeof(Prepared) == 48, "one entry per VPL in the hot loops: keep it 48 bytes");
   // Non-Lambertian Surface VPLs: what eval() would otherwise decode and look up per receiver
@@ -58,6 +59,7 @@ class PointVPLKernel final : public VPLKernel {
     const BSDF* bsdf;  // the VPL's BSDF with its textures at the VPL's uv (owned by baked_)
     Frame frame;       // around the VPL's normal
     Vec3 wi_local;     // toward the previous path vertex, in that frame
+    Vec3 ng;           // the geometric normal (VPL::geometric_normal)
     BSDFContext ctx;
   };
   static constexpr uint32_t kNoGlossy = ~0u;
@@ -68,6 +70,7 @@ class PointVPLKernel final : public VPLKernel {
   const VPLSet* prepared_set_ = nullptr;
   std::vector<Prepared> prepared_;
   std::vector<Glossy> glossy_;
+  std::vector<Vec3> ng_;  // per VPL, for smooth Surface VPLs only (empty when there are none)
   std::vector<BSDFRef> baked_;
 };
 

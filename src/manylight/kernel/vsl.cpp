@@ -146,6 +146,8 @@ VSLKernel::Prepared VSLKernel::prepare_one(const Scene& scene, const VPL& vpl) {
   c.frame = Frame::from_normal(vpl.normal());
   c.inc_local = c.frame.to_local(vpl.incident());
   c.flux_f = vpl.flux;
+  c.smooth = vpl.smooth();
+  c.ng = c.smooth ? vpl.geometric_normal() : c.frame.n;
   const BSDF& b = *scene.bsdfs[vpl.index()];
   if (b.is_lambertian()) {
     // f_y is one value on the incident side (zero if that is the back of a one-sided BSDF).
@@ -169,6 +171,28 @@ KernelEval VSLKernel::eval_sphere(const Scene& scene, const Receiver& r, const V
   Vec3 d = vpl.p - si.p;
   float dist2 = length_squared(d);
   if (!(dist2 > 0.f)) return out;
+  // The sphere stands for light the VPL's surface reflects to the side its light came from:
+  // a receiver behind that plane, or on it but facing the other way (the far side of a thin
+  // wall, where the sphere pokes through), gets nothing.
+  {
+    const Vec3 n_out = c.inc_local.z >= 0.f ? c.ng : -c.ng;  // the side the VPL reflects to
+    const Vec3 n_view = r.wo.z >= 0.f ? r.ng_aligned : -r.ng_aligned;  // the side x is seen from
+    const float h = -dot(n_out, d);                          // x's height above that plane
+    const float min2 = kMinGeometricCos * kMinGeometricCos * dist2;
+    if (h * h <= min2) {
+      if (dot(n_out, n_view) <= 0.f) return out;
+    } else if (h < 0.f) {
+      return out;
+    }
+    // Likewise the VPL must lie in front of x's surface as x is seen (a reflecting x; a
+    // transmitting one takes light from behind too).
+    const float e = dot(n_view, d);
+    if (e < 0.f && e * e > min2 && !(si.bsdf->lobes() & kLobeTransmission)) return out;
+    // Outside the sphere its centre must also lie on a side of x both of x's normals agree
+    // on (receiver_accepts): visibility is the centre's ray alone, so a sphere under x's
+    // true surface would light x through it.
+    if (dist2 > radius * radius && !receiver_accepts_world(r, d, dot(si.ns(), d))) return out;
+  }
   const bool fast = c.lambertian && r.lambertian;
   if (fast) {
     // Both f's constant on their sides. Every point of the sphere lies on one side of a plane
@@ -209,9 +233,13 @@ KernelEval VSLKernel::eval_sphere(const Scene& scene, const Receiver& r, const V
     Vec3 w = cone.to_world(Vec3(std::cos(phi) * sin_t, std::sin(phi) * sin_t, cos_t));
     if (fast) {
       float cx = dot(si.ns(), w), cy = -dot(c.frame.n, w);
-      if (cx * r.wo.z > 0.f && cy * c.incident_side > 0.f) sum_fast += std::abs(cx * cy);
+      // No shading-normal leaks at either end (receiver_accepts, VPL::emits_toward).
+      if (c.smooth && !consistent_side(cy, -dot(c.ng, w), 1.f)) continue;
+      if (cx * r.wo.z > 0.f && cy * c.incident_side > 0.f && receiver_accepts_world(r, w, cx))
+        sum_fast += std::abs(cx * cy);
       continue;
     }
+    if (c.smooth && !consistent_side(-dot(c.frame.n, w), -dot(c.ng, w), 1.f)) continue;
     Vec3 wi_x = si.to_local(w);
     RGB fx = receiver_f(r, wi_x);
     if (fx.is_black()) continue;

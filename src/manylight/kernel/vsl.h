@@ -69,6 +69,8 @@ class VSLKernel final : public VPLKernel {
     RGB flux_f;
     float incident_side = 1.f;
     bool lambertian = false;
+    bool smooth = false;  // VPL::smooth(): light leaves only above both normals
+    Vec3 ng;              // the VPL's geometric normal
   };
   static Prepared prepare_one(const Scene& scene, const VPL& vpl);
   KernelEval eval_sphere(const Scene& scene, const Receiver& r, const VPL& vpl, float radius, const Prepared& c) const;
