@@ -224,6 +224,50 @@ TEST(Cli, StageOptionsReachThePipeline) {
   EXPECT_NE(clash.output.find("kernel 'vsl'"), std::string::npos) << clash.output;
 }
 
+TEST(Cli, TemporaryOutputsCannotBeHijacked) {
+  // Issue 19: the temporary used to be "<out>.tmp-<pid>-<n>", opened with truncation through
+  // symlinks, so a link planted under the next process id's name overwrote its target.
+  fs::path d = temp_dir("hijack");
+  const fs::path victim = d / "victim.txt", out = d / "out.png";
+  std::ofstream(victim) << "precious";
+  const std::string cmd = "cd " + d.string() + " && bash -c 'for i in 0 1 2 3; do ln -s victim.txt out.png.tmp-$$-$i; " +
+                          "ln -s victim.txt s.json.tmp-$$; done; exec " + std::string(MANYLIGHT_BINARY) +
+                          " render --width 8 --height 8 --spp 1 -q -o out.png --stats-json s.json' 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  std::ifstream in(victim);
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_EQ(text, "precious");
+  EXPECT_TRUE(fs::is_regular_file(out));
+  EXPECT_FALSE(fs::is_symlink(out));
+  EXPECT_EQ(ml::read_image(out.string()).width, 8);
+  // Nothing else was created: the planted links, the victim, the two outputs.
+  int entries = 0;
+  for (auto& e : fs::directory_iterator(d)) {
+    (void)e;
+    ++entries;
+  }
+  EXPECT_EQ(entries, 4 + 1 + 1 + 1 + 1);
+}
+
+TEST(Cli, OutputsAreCheckedBeforeAnyWork) {
+  fs::path d = temp_dir("outputs-first");
+  const std::string base = "render --method ir --vpls 50 --width 8 --height 8 --spp 1 ";
+  Result tiff = run(base + "-o " + (d / "out.tiff").string());
+  EXPECT_NE(tiff.code, 0);
+  EXPECT_NE(tiff.output.find("out.tiff"), std::string::npos) << tiff.output;
+  EXPECT_EQ(tiff.output.find("ir:"), std::string::npos) << "rendered before refusing:\n" << tiff.output;
+  // One good and one bad output: neither is written.
+  Result two = run(base + "-o " + (d / "ok.exr").string() + " -o " + (d / "missing" / "b.exr").string());
+  EXPECT_NE(two.code, 0);
+  EXPECT_NE(two.output.find("missing"), std::string::npos) << two.output;
+  EXPECT_FALSE(fs::exists(d / "ok.exr"));
+  Result json = run(base + "-o " + (d / "ok.exr").string() + " --stats-json " + (d / "missing" / "s.json").string());
+  EXPECT_NE(json.code, 0);
+  EXPECT_NE(json.output.find("--stats-json"), std::string::npos) << json.output;
+  EXPECT_FALSE(fs::exists(d / "ok.exr"));
+  EXPECT_TRUE(fs::is_empty(d));
+}
+
 TEST(Cli, MethodsListsPresetsAndEveryStageRow) {
   Result r = run("methods");
   ASSERT_EQ(r.code, 0) << r.output;

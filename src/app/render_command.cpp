@@ -3,12 +3,11 @@
 #include <unistd.h>
 
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/image.h"
 #include "core/parallel.h"
@@ -97,28 +96,17 @@ std::string method_for_scene_integrator(const std::string& type, Warnings& w) {
   return "path";
 }
 
-void write_text_atomically(const std::string& path, const std::string& text) {
-  std::string tmp = path + fmt::format(".tmp-{}", ::getpid());
-  {
-    std::ofstream f(tmp);
-    if (!f) fail("cannot write '{}'", path);
-    f << text << "\n";
-    if (!f) fail("cannot write '{}'", path);
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    fail("cannot write '{}'", path);
-  }
-}
-
 }  // namespace
 
 int run_render(const RenderArgs& a) {
   Timer total;
   RenderStats stats;
   set_thread_count(a.threads);
+  // Every output is checked before any work: a bad path fails now, not after the render.
+  std::vector<std::string> outputs = a.outputs;
+  if (outputs.empty()) outputs = {"manylight.exr", "manylight.png"};
+  for (const auto& o : outputs) check_image_output(o);
+  if (!a.stats_json.empty()) AtomicFile::check_writable(a.stats_json, "--stats-json");
 
   Timer t_load;
   Scene scene = load(a.scene, a.defines);
@@ -176,16 +164,25 @@ int run_render(const RenderArgs& a) {
   if (!a.reference.empty()) reference = read_image(a.reference);
   RenderOutput out = render_scene(scene, *integrator, opt, stats, a.reference.empty() ? nullptr : &reference);
 
-  std::vector<std::string> outputs = a.outputs;
-  if (outputs.empty()) outputs = {"manylight.exr", "manylight.png"};
+  // All outputs are written to their temporaries first and renamed together at the end: a
+  // failure leaves none of them (and no temporary) behind.
   Timer t_write;
-  for (const auto& o : outputs) write_image(o, out.image, a.exposure);
+  std::vector<std::unique_ptr<AtomicFile>> files;
+  for (const auto& o : outputs) {
+    files.push_back(std::make_unique<AtomicFile>(o));
+    write_image_to(*files.back(), out.image, a.exposure);
+  }
   stats.add_seconds("write", t_write.seconds());
   stats.add_seconds("total", total.seconds());
   if (!a.reference.empty())
     for (const auto& p : out.passes)
       std::fprintf(stderr, "pass %d: %d spp, %.3f s, relMSE %.6e\n", p.pass, p.spp, p.seconds, p.rel_mse);
-  if (!a.stats_json.empty()) write_text_atomically(a.stats_json, stats.to_json());
+  if (!a.stats_json.empty()) {
+    files.push_back(std::make_unique<AtomicFile>(a.stats_json));
+    const std::string text = stats.to_json() + "\n";
+    files.back()->write(text.data(), text.size());
+  }
+  for (auto& f : files) f->commit();
   if (!a.quiet) {
     std::string files;
     for (const auto& o : outputs) files += (files.empty() ? "" : ", ") + o;

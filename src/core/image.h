@@ -25,6 +25,12 @@ Image read_image(const std::string& path, bool srgb_8bit = true);
 // Writes to a temporary file beside `path` and renames it, so a failed or interrupted
 // write never leaves a partial image. PNG: linear -> sRGB, clipped to [0,1], times 2^exposure.
 void write_image(const std::string& path, const Image& img, float exposure = 0.f);
+// Refuses an output path that cannot be written (unknown extension, missing or unwritable
+// folder) before any work is done.
+void check_image_output(const std::string& path);
+class AtomicFile;
+// The image encoded by file.target()'s extension into the atomic file (not yet committed).
+void write_image_to(AtomicFile& file, const Image& img, float exposure = 0.f);
 
 // Image comparison as DESIGN.md defines it.
 struct ImageErrors {

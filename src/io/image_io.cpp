@@ -21,6 +21,7 @@
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfIO.h>
 #include <OpenEXR/ImfInputFile.h>
 #include <OpenEXR/ImfOutputFile.h>
 #include <OpenEXR/ImfRgbaFile.h>
@@ -39,6 +40,7 @@
 #include <mutex>
 #include <string_view>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/image.h"
 
@@ -87,42 +89,31 @@ std::vector<unsigned char> read_file_bytes(const std::string& path) {
   return bytes;
 }
 
-// A temporary file beside the target ("<path>.tmp-<pid>-<n>"), removed unless commit() renamed
-// it over the target. Same directory, so the rename is atomic on POSIX file systems.
-class TempFile {
+void write_bytes(AtomicFile& out, const std::vector<unsigned char>& bytes) { out.write(bytes.data(), bytes.size()); }
+
+// OpenEXR's output stream over the atomic file's descriptor (so that EXR output never opens
+// the file by name: no symlink or race can redirect it).
+class FdOStream final : public Imf::OStream {
  public:
-  explicit TempFile(const std::string& target) : target_(target) {
-    static std::atomic<unsigned> counter{0};
-    path_ = fmt::format("{}.tmp-{}-{}", target, static_cast<long>(::getpid()), counter.fetch_add(1));
-  }
-  TempFile(const TempFile&) = delete;
-  TempFile& operator=(const TempFile&) = delete;
-  ~TempFile() {
-    if (!committed_) {
-      std::error_code ec;
-      fs::remove(path_, ec);  // best effort: it may never have been created
+  explicit FdOStream(AtomicFile& f) : Imf::OStream(f.temp_path().c_str()), f_(f) {}
+  void write(const char c[], int n) override {
+    size_t left = size_t(n);
+    while (left > 0) {
+      ssize_t w = ::pwrite(f_.fd(), c, left, off_t(pos_));
+      if (w < 0 && errno == EINTR) continue;
+      if (w <= 0) fail("cannot write image '{}': write error ({})", f_.target(), std::strerror(errno));
+      c += w;
+      left -= size_t(w);
+      pos_ += uint64_t(w);
     }
   }
-  const std::string& path() const { return path_; }
-  void commit() {
-    std::error_code ec;
-    fs::rename(path_, target_, ec);
-    if (ec) fail("cannot write image '{}': cannot rename temporary file '{}' ({})", target_, path_, ec.message());
-    committed_ = true;
-  }
+  uint64_t tellp() override { return pos_; }
+  void seekp(uint64_t pos) override { pos_ = pos; }
 
  private:
-  std::string target_, path_;
-  bool committed_ = false;
+  AtomicFile& f_;
+  uint64_t pos_ = 0;
 };
-
-void write_bytes(const std::string& target, const std::string& tmp, const std::vector<unsigned char>& bytes) {
-  std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-  if (!out) fail("cannot write image '{}': cannot create '{}' ({})", target, tmp, std::strerror(errno));
-  out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
-  out.close();
-  if (!out) fail("cannot write image '{}': write error on '{}' ({})", target, tmp, std::strerror(errno));
-}
 
 // ---------------------------------------------------------------------------------------------
 // OpenEXR
@@ -197,11 +188,12 @@ Image read_exr(const std::string& path) {
   return img;
 }
 
-void write_exr(const std::string& tmp, const Image& img) {
+void write_exr(AtomicFile& file, const Image& img) {
   Imf::Header header(img.width, img.height);
   header.compression() = Imf::ZIP_COMPRESSION;  // lossless, what Mitsuba and Blender default to
   for (const char* c : {"R", "G", "B"}) header.channels().insert(c, Imf::Channel(Imf::FLOAT));
-  Imf::OutputFile out(tmp.c_str(), header);  // closed (and flushed) by its destructor below
+  FdOStream stream(file);
+  Imf::OutputFile out(stream, header);  // flushed by its destructor below
   const size_t xs = sizeof(RGB), ys = sizeof(RGB) * size_t(img.width);
   const Imath::V2i origin(0, 0);
   Imf::FrameBuffer fb;
@@ -397,32 +389,46 @@ Image read_image(const std::string& path, bool srgb_8bit) {
   }
 }
 
-void write_image(const std::string& path, const Image& img, float exposure) {
+void check_image_output(const std::string& path) {
+  const std::string ext = lower_extension(path);
+  if (ext != ".exr" && ext != ".pfm" && ext != ".png")
+    fail("cannot write image '{}': unknown extension '{}' (expected .exr, .pfm or .png)", path, ext);
+  AtomicFile::check_writable(path, "output image");
+}
+
+void write_image_to(AtomicFile& file, const Image& img, float exposure) {
+  const std::string& path = file.target();
   const std::string ext = lower_extension(path);
   if (ext != ".exr" && ext != ".pfm" && ext != ".png")
     fail("cannot write image '{}': unknown extension '{}' (expected .exr, .pfm or .png)", path, ext);
   if (img.width <= 0 || img.height <= 0) fail("cannot write image '{}': empty image ({} x {})", path, img.width, img.height);
   if (img.pixels.size() != size_t(img.width) * size_t(img.height))
     fail("cannot write image '{}': {} pixels for a {} x {} image", path, img.pixels.size(), img.width, img.height);
-  const fs::path parent = fs::path(path).parent_path();
-  std::error_code ec;
-  if (!parent.empty() && !fs::is_directory(parent, ec))
-    fail("cannot write image '{}': directory '{}' does not exist", path, parent.string());
-
-  TempFile tmp(path);
   try {
     if (ext == ".exr")
-      write_exr(tmp.path(), img);
+      write_exr(file, img);
     else if (ext == ".pfm")
-      write_bytes(path, tmp.path(), encode_pfm(img));
+      write_bytes(file, encode_pfm(img));
     else
-      write_bytes(path, tmp.path(), encode_png(path, img, exposure));
+      write_bytes(file, encode_png(path, img, exposure));
   } catch (const Error&) {
     throw;
   } catch (const std::exception& e) {
     fail("cannot write image '{}': {}", path, e.what());
   }
-  tmp.commit();
+}
+
+void write_image(const std::string& path, const Image& img, float exposure) {
+  const std::string ext = lower_extension(path);
+  if (ext != ".exr" && ext != ".pfm" && ext != ".png")
+    fail("cannot write image '{}': unknown extension '{}' (expected .exr, .pfm or .png)", path, ext);
+  const fs::path parent = fs::path(path).parent_path();
+  std::error_code ec;
+  if (!parent.empty() && !fs::is_directory(parent, ec))
+    fail("cannot write image '{}': directory '{}' does not exist", path, parent.string());
+  AtomicFile file(path);
+  write_image_to(file, img, exposure);
+  file.commit();
 }
 
 }  // namespace ml
