@@ -12,6 +12,8 @@
 #include <sstream>
 #include <string>
 
+#include <fmt/format.h>
+
 #include "core/image.h"
 #include "render/stats.h"
 
@@ -36,6 +38,22 @@ Result run(const std::string& args) {
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
 }
+
+// A shell command line, stdout and stderr together.
+Result run_shell(const std::string& cmd) {
+  Result r{-1, {}};
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
+  int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+// The number after "key": in a stats JSON file (NaN when absent).
+double json_number(const fs::path& file, const std::string& key);
 
 fs::path temp_dir(const std::string& name) {
   fs::path d = fs::temp_directory_path() / ("manylight-cli-" + name);
@@ -268,6 +286,37 @@ TEST(Cli, OutputsAreCheckedBeforeAnyWork) {
   EXPECT_TRUE(fs::is_empty(d));
 }
 
+TEST(Cli, InterruptFinishesThePassWritesTheOutputsAndExitsNonZero) {
+  // Issue 19: SIGINT / SIGTERM used to end the process with no image and no summary.
+  fs::path d = temp_dir("interrupt");
+  for (const char* sig : {"INT", "TERM"}) {
+    const fs::path img = d / fmt::format("i-{}.exr", sig), js = d / fmt::format("i-{}.json", sig);
+    const std::string cmd = std::string(MANYLIGHT_BINARY) + " render --method ir --vpls 20000 --width 48 --height 48 " +
+                            "--time-limit 60 -q -o " + img.string() + " --stats-json " + js.string();
+    ml::Timer t;
+    const std::string script = "bash -c '" + cmd + " & pid=$!; sleep 1.5; kill -" + sig + " $pid; wait $pid; echo rc=$?' 2>&1";
+    Result r = run_shell(script);
+    EXPECT_LT(t.seconds(), 20.0) << sig;  // well before the 60 s budget
+    EXPECT_NE(r.output.find(std::string("rc=") + (std::string(sig) == "INT" ? "130" : "143")), std::string::npos)
+        << sig << "\n" << r.output;
+    EXPECT_NE(r.output.find("interrupted after"), std::string::npos) << r.output;
+    ASSERT_TRUE(fs::exists(img)) << r.output;
+    EXPECT_GT(ml::read_image(img.string()).mean().luminance(), 0.f);
+    EXPECT_EQ(json_number(js, "interrupted"), 1.0);
+  }
+  // A second signal exits at once, writing nothing and leaving no temporary.
+  const std::string slow = std::string(MANYLIGHT_BINARY) +
+                           " render --method ir --vpls 400000 --width 96 --height 96 --time-limit 60 -q -o " +
+                           (d / "never.exr").string();
+  ml::Timer t;
+  Result twice = run_shell("bash -c '" + slow + " & pid=$!; sleep 1.5; kill -INT $pid; sleep 0.3; kill -INT $pid; wait $pid; echo rc=$?' 2>&1");
+  EXPECT_LT(t.seconds(), 10.0);
+  EXPECT_NE(twice.output.find("rc=130"), std::string::npos) << twice.output;
+  EXPECT_FALSE(fs::exists(d / "never.exr"));
+  for (auto& e : fs::directory_iterator(d))
+    EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << e.path();
+}
+
 TEST(Cli, MethodsListsPresetsAndEveryStageRow) {
   Result r = run("methods");
   ASSERT_EQ(r.code, 0) << r.output;
@@ -414,7 +463,6 @@ TEST(Cli, SingularityOptionSelectsTheMethod) {
 
 namespace {
 
-// The number after "key": in a stats JSON file (NaN when absent).
 double json_number(const fs::path& file, const std::string& key) {
   std::ifstream in(file);
   std::stringstream ss;

@@ -13,6 +13,7 @@
 #include "core/parallel.h"
 #include "io/loaders.h"
 #include "manylight/stages.h"
+#include "render/interrupt.h"
 #include "render/regions.h"
 #include "render/render_loop.h"
 
@@ -102,6 +103,7 @@ int run_render(const RenderArgs& a) {
   Timer total;
   RenderStats stats;
   set_thread_count(a.threads);
+  install_interrupt_handlers();
   // Every output is checked before any work: a bad path fails now, not after the render.
   std::vector<std::string> outputs = a.outputs;
   if (outputs.empty()) outputs = {"manylight.exr", "manylight.png"};
@@ -177,6 +179,7 @@ int run_render(const RenderArgs& a) {
   if (!a.reference.empty())
     for (const auto& p : out.passes)
       std::fprintf(stderr, "pass %d: %d spp, %.3f s, relMSE %.6e\n", p.pass, p.spp, p.seconds, p.rel_mse);
+  if (out.interrupted) stats.values["interrupted"] = 1;
   if (!a.stats_json.empty()) {
     files.push_back(std::make_unique<AtomicFile>(a.stats_json));
     const std::string text = stats.to_json() + "\n";
@@ -184,9 +187,14 @@ int run_render(const RenderArgs& a) {
   }
   for (auto& f : files) f->commit();
   if (!a.quiet) {
-    std::string files;
-    for (const auto& o : outputs) files += (files.empty() ? "" : ", ") + o;
-    std::printf("%s: %s -> %s\n", method.c_str(), stats.summary_line().c_str(), files.c_str());
+    std::string names;
+    for (const auto& o : outputs) names += (names.empty() ? "" : ", ") + o;
+    std::printf("%s: %s -> %s\n", method.c_str(), stats.summary_line().c_str(), names.c_str());
+  }
+  if (out.interrupted) {
+    std::fprintf(stderr, "manylight: interrupted after %d passes (%d spp); the outputs hold those\n", stats.passes,
+                 stats.spp);
+    return 128 + (stop_signal() ? stop_signal() : 2);
   }
   return 0;
 }

@@ -13,6 +13,9 @@
 #include <fmt/format.h>
 #include <pugixml.hpp>
 
+#include "core/error.h"
+#include "core/file_read.h"
+
 namespace ml::mitsuba {
 
 namespace fs = std::filesystem;
@@ -92,8 +95,7 @@ class Parser {
   }
 
   XmlDocument parse_top(const std::string& path) {
-    std::string text;
-    if (!read_text(path, text)) fail("cannot read scene file '{}': {}", path, std::strerror(errno));
+    std::string text = read_regular_file(path, kMaxSceneTextBytes, "scene file");
     XmlDocument doc;
     auto src = std::make_unique<SourceFile>(path, std::move(text));
     pugi::xml_document xml;
@@ -130,15 +132,6 @@ class Parser {
     bool from_define = false;
     bool used = false;
   };
-
-  static bool read_text(const std::string& path, std::string& out) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return false;
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    out = ss.str();
-    return true;
-  }
 
   static std::string canonical(const std::string& path) {
     std::error_code ec;
@@ -275,8 +268,11 @@ class Parser {
     if (int(stack_.size()) >= kMaxIncludeDepth)
       fail("{}:{}: includes nested deeper than {} files", src.path, line, kMaxIncludeDepth);
     std::string text;
-    if (!read_text(path, text))
-      fail("{}:{}: included file '{}' cannot be read: {}", src.path, line, path, std::strerror(errno));
+    try {
+      text = read_regular_file(path, kMaxSceneTextBytes, "included file");
+    } catch (const Error& e) {
+      fail("{}:{}: {}", src.path, line, e.what());
+    }
     auto inc = std::make_unique<SourceFile>(path, std::move(text));
     pugi::xml_document xml;
     load(*inc, xml);

@@ -72,6 +72,9 @@ std::string BuildContext::resolve_file(const XmlNode& at, const std::string& fil
   std::error_code ec;
   for (const fs::path& c : candidates)
     if (fs::is_regular_file(c, ec)) return c.lexically_normal().string();
+  for (const fs::path& c : candidates)
+    if (fs::exists(c, ec))  // there, but a folder, FIFO or device: say so rather than "not found"
+      fail_at(at, fmt::format("file '{}' ({}) is not a regular file", filename, c.lexically_normal().string()));
   fail_at(at, fmt::format("file '{}' not found (looked for {})", filename, candidates.front().lexically_normal().string()));
 }
 

@@ -10,6 +10,7 @@
 #include <string_view>
 #include <unordered_map>
 
+#include "core/file_read.h"
 #include "io/loaders.h"
 #include "io/obj_common.h"
 
@@ -17,14 +18,7 @@ namespace ml {
 namespace obj {
 namespace {
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail("OBJ '{}': cannot open the file", path);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) fail("OBJ '{}': read error", path);
-  return ss.str();
-}
+std::string read_text(const std::string& path) { return read_regular_file(path, kMaxSceneTextBytes, "OBJ"); }
 
 std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r' || s.front() == '.')) s.remove_prefix(1);

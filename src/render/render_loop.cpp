@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "core/error.h"
+#include "render/interrupt.h"
 #include "render/progress.h"
 
 namespace ml {
@@ -21,6 +22,11 @@ RenderOutput render_scene(const Scene& scene, Integrator& integrator, const Rend
   int done_spp = 0, pass = 0;
   double last_pass_seconds = 0;
   for (;; ++pass) {
+    // A stop request (SIGINT / SIGTERM) ends the render after a whole pass: at least one.
+    if (pass > 0 && stop_requested()) {
+      out.interrupted = true;
+      break;
+    }
     if (timed) {
       // Stop when the next pass (about as long as the last) would overrun the budget.
       double t = timer.seconds();

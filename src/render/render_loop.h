@@ -20,6 +20,7 @@ struct PassLog {
 struct RenderOutput {
   Image image;
   std::vector<PassLog> passes;
+  bool interrupted = false;  // stopped early by stop_requested() (interrupt.h): fewer passes
 };
 
 RenderOutput render_scene(const Scene& scene, Integrator& integrator, const RenderOptions& opt, RenderStats& stats,
