@@ -47,7 +47,7 @@ TEST(MitsubaXmlErrors, MalformedXmlAndMissingFiles) {
   std::string text = "<scene version=\"3.0.0\">\n  <sensor type=\"perspective\">\n    <film type=\"hdrfilm\">\n  </sensor>\n</scene>\n";
   std::string path = d.write("m.xml", text);
   expect_error([&] { load_mitsuba_xml(path); }, {path + ":4:", "malformed XML"});
-  expect_error([&] { load_mitsuba_xml(d.path("none.xml")); }, {d.path("none.xml"), "cannot read"});
+  expect_error([&] { load_mitsuba_xml(d.path("none.xml")); }, {d.path("none.xml"), "cannot be read"});
   std::string not_scene = d.write("n.xml", "<bsdf type=\"diffuse\"/>\n");
   expect_error([&] { load_mitsuba_xml(not_scene); }, {not_scene + ":1:", "root element must be <scene>"});
   expect_scene_error(d, "<shape type=\"obj\">\n  <string name=\"filename\" value=\"missing.obj\"/>\n</shape>\n",
