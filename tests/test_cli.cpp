@@ -317,6 +317,34 @@ TEST(Cli, InterruptFinishesThePassWritesTheOutputsAndExitsNonZero) {
     EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << e.path();
 }
 
+TEST(Cli, NumbersThatMakeNoSenseAreRefusedAndSilentProblemsWarned) {
+  fs::path d = temp_dir("sense");
+  for (const char* bad : {"--time-limit nan", "--time-limit inf", "--time-limit -1", "--seed -1", "--seed 3x"}) {
+    Result r = run(std::string("render --width 4 --height 4 --spp 1 -q ") + bad + " -o " + (d / "a.exr").string());
+    EXPECT_NE(r.code, 0) << bad;
+    EXPECT_NE(r.output.find(std::string(bad).substr(0, std::string(bad).find(' '))), std::string::npos) << r.output;
+  }
+  EXPECT_FALSE(fs::exists(d / "a.exr"));
+  // A scene with no emitters and a negative reflectance: rendered, but not silently.
+  const std::string xml = (d / "dark.xml").string();
+  std::ofstream(xml) << "<scene version=\"0.6.0\">\n<bsdf type=\"diffuse\" id=\"a\"><rgb name=\"reflectance\" "
+                        "value=\"-0.5, 0.2, 0.2\"/></bsdf>\n<shape type=\"sphere\"><ref id=\"a\"/></shape>\n</scene>\n";
+  Result dark = run("render " + xml + " --spp 1 --width 8 --height 8 -q -o " + (d / "dark.exr").string());
+  EXPECT_EQ(dark.code, 0) << dark.output;
+  EXPECT_NE(dark.output.find("no emitters"), std::string::npos) << dark.output;
+  EXPECT_NE(dark.output.find("dark.xml:2:"), std::string::npos) << dark.output;
+  EXPECT_NE(dark.output.find("negative component"), std::string::npos) << dark.output;
+  // compare says how many pixels it scored as NaN.
+  ml::Image ref = ml::read_image(shared("references/cornell-box/reference.exr"));
+  ml::Image nan = ref;
+  nan.at(3, 4).g = NAN;
+  nan.at(5, 6).r = INFINITY;
+  ml::write_image((d / "nan.pfm").string(), nan);
+  Result c = run("compare " + (d / "nan.pfm").string() + " " + shared("references/cornell-box/reference.exr"));
+  EXPECT_EQ(c.code, 0) << c.output;
+  EXPECT_NE(c.output.find("2 pixels with NaN or infinite values"), std::string::npos) << c.output;
+}
+
 TEST(Cli, MethodsListsPresetsAndEveryStageRow) {
   Result r = run("methods");
   ASSERT_EQ(r.code, 0) << r.output;

@@ -38,6 +38,9 @@ int run_compare(const std::string& image, const std::string& reference, const st
     }
     fmt::print("relmse={:.6e} rmse={:.6e} mae={:.6e}{}\n", e.rel_mse, e.rmse, e.mae, regions);
     std::fflush(stdout);
+    if (e.nonfinite_pixels > 0)
+      fmt::print(stderr, "manylight: warning: '{}' has {} pixels with NaN or infinite values (each scored as a "
+                         "relative error of 1)\n", image, e.nonfinite_pixels);
     if (!error_image_path.empty()) write_image(error_image_path, relative_error_image(img, ref));
     return 0;
   } catch (const Error& err) {

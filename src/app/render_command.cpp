@@ -2,7 +2,9 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -24,7 +26,12 @@ void add_render_options(CLI::App& app, RenderArgs& a) {
   app.add_option("-o,--output", a.outputs, "output image(s), format by extension: .exr (linear float), .pfm, .png (sRGB)");
   app.add_option("-m,--method", a.method, "rendering method (see `manylight methods`); default: the scene's integrator");
   app.add_option("-s,--spp", a.spp, "samples per pixel (default: the scene's sampler)")->check(CLI::Range(1, 1 << 24));
-  app.add_option("--seed", a.seed, "random seed: same seed and options give the same image bit for bit");
+  app.add_option("--seed", a.seed, "random seed: same seed and options give the same image bit for bit")
+      ->check([](const std::string& s) {
+        return s.empty() || s.find_first_not_of("0123456789") != std::string::npos
+                   ? std::string("the seed must be a non-negative integer, not '" + s + "'")
+                   : std::string();
+      });
   app.add_option("-t,--threads", a.threads, "worker threads (0 = all cores)")->check(CLI::Range(0, 4096));
   app.add_option("--width", a.width, "film width in pixels (overrides the scene)")->check(CLI::Range(1, 16384));
   app.add_option("--height", a.height, "film height in pixels (overrides the scene)")->check(CLI::Range(1, 16384));
@@ -49,7 +56,13 @@ void add_render_options(CLI::App& app, RenderArgs& a) {
                  "lightcuts, mdlc, stochastic-lightcuts: the largest cut (= -p max_cut=N; lightcuts 1000, mdlc 1000 "
                  "per receiver sample, stochastic-lightcuts 32)");
   app.add_option("--time-limit", a.time_limit, "keep adding passes until this many seconds are spent (equal-time)")
-      ->check(CLI::PositiveNumber);
+      ->check([](const std::string& s) {
+        char* end = nullptr;
+        const double t = std::strtod(s.c_str(), &end);
+        return end != s.c_str() && *end == '\0' && std::isfinite(t) && t > 0
+                   ? std::string()
+                   : std::string("the time limit must be a positive number of seconds, not '" + s + "'");
+      });
   app.add_option("--stats-json", a.stats_json, "write the timings and counts as JSON");
   app.add_option("--reference", a.reference, "log relative MSE against this image after every pass")->check(CLI::ExistingFile);
   app.add_option("--exposure", a.exposure, "exposure (stops) for PNG output");

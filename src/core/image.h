@@ -38,6 +38,7 @@ struct ImageErrors {
   double rmse = 0;
   double mae = 0;
   size_t pixels = 0;  // how many pixels were compared
+  size_t nonfinite_pixels = 0;  // of those, with a NaN or infinite channel in the image (scored as error 1)
 };
 ImageErrors compare_images(const Image& img, const Image& ref);  // throws on a size mismatch
 // The same over the pixels whose `channel` (0-2) of `mask` is above 0.5 (a region of

@@ -58,13 +58,14 @@ ImageErrors compare_impl(const Image& img, const Image& ref, const Image* mask, 
   check_same_size(img, ref);
   if (mask) check_same_size(*mask, ref);
   double rel = 0, sq = 0, abs_sum = 0;
-  size_t pixels = 0;
+  size_t pixels = 0, nonfinite = 0;
   for (int y = 0; y < ref.height; ++y) {
     for (int x = 0; x < ref.width; ++x) {
       if (mask && !(mask->at(x, y)[channel] > 0.5f)) continue;
       ++pixels;
       const RGB& a = img.at(x, y);
       const RGB& r = ref.at(x, y);
+      if (!std::isfinite(a.r) || !std::isfinite(a.g) || !std::isfinite(a.b)) ++nonfinite;
       for (int c = 0; c < 3; ++c) {
         if (!std::isfinite(r[c])) fail("reference image has a non-finite value at pixel ({}, {})", x, y);
         rel += rel_sq_error(a[c], r[c]);
@@ -78,6 +79,7 @@ ImageErrors compare_impl(const Image& img, const Image& ref, const Image* mask, 
   }
   ImageErrors e;
   e.pixels = pixels;
+  e.nonfinite_pixels = nonfinite;
   if (pixels == 0) return e;
   const double n = 3.0 * double(pixels);
   e.rel_mse = rel / n;

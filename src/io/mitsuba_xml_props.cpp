@@ -426,7 +426,12 @@ TextureRef Props::get_texture(const std::string& name, RGB def) {
     TextureRef t = texture_param(name, n);
     return t ? t : constant_texture(def);
   }
-  return constant_texture(get_rgb(name, def));
+  const RGB v = get_rgb(name, def);
+  // A negative reflectance is no material: the renderer takes it as given (energy is then
+  // removed from every path through it), so say where it is.
+  if (v.r < 0.f || v.g < 0.f || v.b < 0.f)
+    ctx_.warn(n, "{}: '{}' = ({}, {}, {}) has a negative component", node_.describe(), name, v.r, v.g, v.b);
+  return constant_texture(v);
 }
 
 std::optional<Vec3> Props::get_point(const std::string& name) {

@@ -25,6 +25,7 @@ void Scene::build() {
     if (m.bsdf < 0 || size_t(m.bsdf) >= bsdfs.size()) fail("mesh '{}' has no material", m.name);
   }
   if (dropped) warnings.add("dropped {} degenerate triangles (zero area or non-finite vertices)", dropped);
+  if (lights.empty()) warnings.add("the scene has no emitters: every method renders it black");
   bounds_ = AABB();
   for (const TriangleMesh& m : meshes)
     if (m.triangle_count()) bounds_.expand(m.bounds());
