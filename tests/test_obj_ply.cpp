@@ -647,3 +647,45 @@ TEST(ObjScene, MetalsGlassAndCameraCommentWithImageSize) {
   EXPECT_EQ(s.camera.position(), Vec3(0, 0, 5));
   EXPECT_TRUE(any_warning(s, "camera from the comment", "line 1"));
 }
+
+TEST(ObjMesh, CorruptNumbersAreErrorsOrWarningsNamingTheLine) {
+  // Issue 19: tinyobjloader alone read "nan" as 0, "3abc" and "3.9" as 3, and an index too
+  // large for an int wrapped to a real vertex; junk lines went by without a word.
+  TempDir dir;
+  const std::string good = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\n";
+  struct Bad {
+    const char* body;
+    const char* needle;
+  };
+  for (const Bad& b : {Bad{"f 1 2 99999999999999999999\n", "line 5: index '99999999999999999999' is too large"},
+                       Bad{"f 1 2 3abc\n", "line 5: '3abc' in a 'f' statement is not an index"},
+                       Bad{"f 1 2 3.9\n", "line 5: '3.9' in a 'f' statement is not an index"},
+                       Bad{"f 1 2/x 3\n", "line 5: 'x' in a 'f' statement is not an index"},
+                       Bad{"f 1 0 3\n", "line 5: index 0"},
+                       Bad{"v 1 2 three\n", "line 5: 'three' in a 'v' statement is not a number"},
+                       Bad{"v 1 2\n", "line 5: 'v' needs at least 3 numbers, not 2"},
+                       Bad{"vn nan 0 1\n", "line 5: 'vn' has a NaN or infinite value"}}) {
+    const std::string p = dir.write("bad.obj", good + b.body);
+    expect_error([&] { read_obj_mesh(p); }, {"bad.obj", b.needle});
+  }
+  // A NaN vertex: a warning naming the line, and its triangle dropped when the scene is built
+  // (as PLY's), not kept at the origin.
+  const std::string nan = dir.write("nan.obj", "v nan 5 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n");
+  Warnings w;
+  TriangleMesh m = read_obj_mesh(nan, w);
+  ASSERT_EQ(m.triangle_count(), 2u);
+  bool named = false;
+  for (const auto& s : w.list()) named = named || s.find("line 1: vertex 1 has a NaN") != std::string::npos;
+  EXPECT_TRUE(named);
+  EXPECT_EQ(m.remove_degenerate_triangles(), 1u);
+  // Junk and unknown statements: skipped, one warning with the count and the first line.
+  const std::string junk = dir.write("junk.obj", good + "hello world\nf 1 2 3\nxyz 1 2\n");
+  Warnings wj;
+  EXPECT_EQ(read_obj_mesh(junk, wj).triangle_count(), 1u);
+  bool counted = false;
+  for (const auto& s : wj.list()) counted = counted || s.find("2 lines with statements that are not OBJ") != std::string::npos;
+  EXPECT_TRUE(counted);
+  // Signs and exponents are numbers, relative indices indices.
+  const std::string ok = dir.write("ok.obj", "v +1e0 0 -0\nv 1 1.5e-1 0\nv 0 1 0\nf -3 -2 -1\n");
+  EXPECT_EQ(read_obj_mesh(ok).triangle_count(), 1u);
+}

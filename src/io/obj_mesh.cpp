@@ -2,6 +2,9 @@
 // tinyobjloader does the tokenising; what it does not check (face indices in range, polygons
 // over its 255-corner limit) is checked here, so that a bad file is an ml::Error naming the
 // file and line rather than a crash or silently wrong mesh.
+#include <algorithm>
+#include <limits>
+#include <cstdint>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -81,6 +84,108 @@ BadFace locate_bad_face(std::string_view text, long nv, long nvt, long nvn) {
   return {};
 }
 
+// tinyobjloader reads numbers with atof-like leniency: "nan" became 0, "3abc" and "3.9" the
+// index 3, and an index too large for an int wrapped to a real vertex. This pass reads every
+// statement strictly first: malformed numbers and indices are errors naming the line, a
+// non-finite coordinate a warning (its triangles are dropped, as PLY's are), unknown
+// statements one warning with their count.
+struct StrictScan {
+  std::vector<size_t> nonfinite_vertices;  // 0-based v indices with a NaN or infinite coordinate
+};
+
+std::string_view next_token(std::string_view& rest) {
+  const size_t b = rest.find_first_not_of(" \t\r");
+  if (b == std::string_view::npos) {
+    rest = {};
+    return {};
+  }
+  rest.remove_prefix(b);
+  const size_t e = rest.find_first_of(" \t\r");
+  std::string_view tok = rest.substr(0, e);
+  rest.remove_prefix(e == std::string_view::npos ? rest.size() : e);
+  return tok;
+}
+
+StrictScan scan_strictly(const std::string& path, std::string_view text, Warnings& warnings) {
+  static const char* const kKnown[] = {"v", "vt", "vn", "vp", "f", "l", "p", "o", "g", "s", "usemtl", "mtllib",
+                                       "cstype", "deg", "bmat", "step", "curv", "curv2", "surf", "parm", "trim",
+                                       "hole", "scrv", "sp", "end", "con", "mg", "lod", "usemap", "maplib",
+                                       "shadow_obj", "trace_obj", "ctech", "stech", "bevel", "c_interp", "d_interp"};
+  StrictScan out;
+  size_t pos = 0, line_no = 0, nv = 0, unknown = 0, first_unknown = 0;
+  std::string first_unknown_word;
+  int nonfinite_warnings = 0;
+  while (pos < text.size()) {
+    size_t end = text.find('\n', pos);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view rest = text.substr(pos, end - pos);
+    pos = end + 1;
+    ++line_no;
+    std::string_view word = next_token(rest);
+    if (word.empty() || word.front() == '#') continue;
+    // A line continued with '\\' is read whole by tinyobjloader; leave it alone here.
+    if (!rest.empty() && rest.back() == '\\') continue;
+    if (word == "v" || word == "vt" || word == "vn") {
+      float values[7];
+      int n = 0;
+      bool finite = true;
+      for (std::string_view tok = next_token(rest); !tok.empty(); tok = next_token(rest)) {
+        if (tok.front() == '+') tok.remove_prefix(1);
+        float f = 0.f;
+        auto [ptr, ec] = std::from_chars(tok.data(), tok.data() + tok.size(), f);
+        if (ec != std::errc() || ptr != tok.data() + tok.size())
+          fail("OBJ '{}': line {}: '{}' in a '{}' statement is not a number", path, line_no, tok, word);
+        if (n < 7) values[n] = f;
+        ++n;
+        finite = finite && std::isfinite(f);
+      }
+      const int need = word == "vt" ? 1 : 3;
+      if (n < need) fail("OBJ '{}': line {}: '{}' needs at least {} numbers, not {}", path, line_no, word, need, n);
+      if (word == "v") {
+        if (!finite) {
+          out.nonfinite_vertices.push_back(nv);
+          if (++nonfinite_warnings <= 3)
+            warnings.add("OBJ '{}': line {}: vertex {} has a NaN or infinite coordinate; its triangles are dropped", path,
+                         line_no, nv + 1);
+        }
+        ++nv;
+      } else if (!finite) {
+        fail("OBJ '{}': line {}: '{}' has a NaN or infinite value", path, line_no, word);
+      }
+      (void)values;
+    } else if (word == "f" || word == "l" || word == "p") {
+      for (std::string_view tok = next_token(rest); !tok.empty(); tok = next_token(rest)) {
+        std::string_view corner = tok;
+        for (int field = 0; field < 3 && !corner.empty(); ++field) {
+          const size_t slash = corner.find('/');
+          std::string_view num = corner.substr(0, slash);
+          corner.remove_prefix(slash == std::string_view::npos ? corner.size() : slash + 1);
+          if (num.empty() && field > 0) continue;  // "i//k"
+          long long idx = 0;
+          auto [ptr, ec] = std::from_chars(num.data(), num.data() + num.size(), idx);
+          if (ec == std::errc::result_out_of_range || (ec == std::errc() && (idx > INT32_MAX || idx < -INT32_MAX)))
+            fail("OBJ '{}': line {}: index '{}' is too large", path, line_no, num);
+          if (ec != std::errc() || ptr != num.data() + num.size())
+            fail("OBJ '{}': line {}: '{}' in a '{}' statement is not an index (corner '{}')", path, line_no, num, word,
+                 tok);
+          if (idx == 0) fail("OBJ '{}': line {}: index 0 in corner '{}' (OBJ indices start at 1)", path, line_no, tok);
+        }
+      }
+    } else if (std::find(std::begin(kKnown), std::end(kKnown), word) == std::end(kKnown)) {
+      if (unknown++ == 0) {
+        first_unknown = line_no;
+        first_unknown_word = std::string(word.substr(0, 40));
+      }
+    }
+  }
+  if (nonfinite_warnings > 3)
+    warnings.add("OBJ '{}': {} vertices in all have NaN or infinite coordinates", path, nonfinite_warnings);
+  if (unknown > 0)
+    warnings.add("OBJ '{}': {} lines with statements that are not OBJ were skipped (the first at line {}: '{}')", path,
+                 unknown, first_unknown, first_unknown_word);
+  return out;
+}
+
 struct CornerKey {
   int v, vt, vn;
   bool operator==(const CornerKey&) const = default;
@@ -98,6 +203,7 @@ struct CornerKeyHash {
 
 void parse(const std::string& path, bool with_materials, tinyobj::ObjReader& reader, Warnings& warnings) {
   std::string text = read_text(path);  // also gives a clear "cannot open" before tinyobjloader
+  const StrictScan strict = scan_strictly(path, text, warnings);
   tinyobj::ObjReaderConfig cfg;
   cfg.triangulate = false;   // we fan-triangulate (tinyobjloader splits quads by the shorter diagonal)
   cfg.vertex_color = false;  // not used; saves memory
@@ -123,6 +229,11 @@ void parse(const std::string& path, bool with_materials, tinyobj::ObjReader& rea
   if (!ok) fail("OBJ '{}': {}", path, err.empty() ? "tinyobjloader could not parse the file" : err);
   if (!err.empty()) warnings.add("OBJ '{}': {}", path, err);
 
+  // Coordinates tinyobjloader read as 0 that were NaN or infinite become NaN again, so that
+  // Scene::build drops their triangles with its warning instead of keeping them at the origin.
+  auto& attrib = const_cast<tinyobj::attrib_t&>(reader.GetAttrib());
+  for (size_t v : strict.nonfinite_vertices)
+    if (3 * v + 2 < attrib.vertices.size()) attrib.vertices[3 * v] = std::numeric_limits<float>::quiet_NaN();
   const tinyobj::attrib_t& a = reader.GetAttrib();
   const long nv = long(a.vertices.size() / 3), nvt = long(a.texcoords.size() / 2), nvn = long(a.normals.size() / 3);
   for (const tinyobj::shape_t& s : reader.GetShapes()) {
