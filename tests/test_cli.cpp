@@ -345,6 +345,46 @@ TEST(Cli, NumbersThatMakeNoSenseAreRefusedAndSilentProblemsWarned) {
   EXPECT_NE(c.output.find("2 pixels with NaN or infinite values"), std::string::npos) << c.output;
 }
 
+TEST(Cli, ResumeFromACheckpointEqualsTheUninterruptedRenderBitForBit) {
+  fs::path d = temp_dir("resume");
+  const std::string base = std::string(MANYLIGHT_BINARY) +
+                           " render --method ir --vpls 20000 --passes 10 --width 32 --height 32 --seed 3 -q ";
+  ASSERT_EQ(run_shell(base + "-o " + (d / "full.pfm").string()).code, 0);
+  // Interrupted after a few passes, with checkpoints after every pass.
+  Result cut = run_shell("bash -c '" + base + "-o " + (d / "part.pfm").string() + " --checkpoint " +
+                         (d / "ck.bin").string() + " --checkpoint-every 0.01 & pid=$!; sleep 1; kill -INT $pid; " +
+                         "wait $pid; echo rc=$?' 2>&1");
+  EXPECT_NE(cut.output.find("rc=130"), std::string::npos) << cut.output;
+  ASSERT_TRUE(fs::exists(d / "ck.bin")) << cut.output;
+  Result r = run_shell(base + "-o " + (d / "resumed.pfm").string() + " --resume " + (d / "ck.bin").string() +
+                       " --stats-json " + (d / "s.json").string() + " 2>&1");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const double from = json_number(d / "s.json", "resumed_from_pass");
+  EXPECT_GT(from, 0.0);
+  EXPECT_LT(from, 10.0);  // it did resume part-way
+  std::ifstream a(d / "full.pfm", std::ios::binary), b(d / "resumed.pfm", std::ios::binary);
+  std::string sa((std::istreambuf_iterator<char>(a)), {}), sb((std::istreambuf_iterator<char>(b)), {});
+  EXPECT_FALSE(sa.empty());
+  EXPECT_TRUE(sa == sb) << "the resumed image differs from the uninterrupted one";
+  // Other options, or a damaged file: refused with the file's name.
+  Result other = run("render --method ir --vpls 20000 --passes 10 --width 32 --height 32 --seed 4 -q -o " +
+                     (d / "x.pfm").string() + " --resume " + (d / "ck.bin").string());
+  EXPECT_NE(other.code, 0);
+  EXPECT_NE(other.output.find("ck.bin"), std::string::npos) << other.output;
+  EXPECT_NE(other.output.find("other options"), std::string::npos) << other.output;
+  std::string bytes;
+  {
+    std::ifstream in(d / "ck.bin", std::ios::binary);
+    bytes.assign((std::istreambuf_iterator<char>(in)), {});
+  }
+  std::ofstream(d / "short.bin", std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  Result damaged = run("render --method ir --vpls 20000 --passes 10 --width 32 --height 32 --seed 3 -q -o " +
+                       (d / "x.pfm").string() + " --resume " + (d / "short.bin").string());
+  EXPECT_NE(damaged.code, 0);
+  EXPECT_NE(damaged.output.find("cut short"), std::string::npos) << damaged.output;
+  EXPECT_FALSE(fs::exists(d / "x.pfm"));
+}
+
 TEST(Cli, MethodsListsPresetsAndEveryStageRow) {
   Result r = run("methods");
   ASSERT_EQ(r.code, 0) << r.output;

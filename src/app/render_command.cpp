@@ -11,10 +11,12 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/file_read.h"
 #include "core/image.h"
 #include "core/parallel.h"
 #include "io/loaders.h"
 #include "manylight/stages.h"
+#include "render/checkpoint.h"
 #include "render/interrupt.h"
 #include "render/regions.h"
 #include "render/render_loop.h"
@@ -64,6 +66,15 @@ void add_render_options(CLI::App& app, RenderArgs& a) {
                    : std::string("the time limit must be a positive number of seconds, not '" + s + "'");
       });
   app.add_option("--stats-json", a.stats_json, "write the timings and counts as JSON");
+  app.add_option("--checkpoint", a.checkpoint,
+                 "write the film and the pass state to this file after whole passes (every --checkpoint-every "
+                 "seconds, on SIGINT/SIGTERM and at the end), for --resume");
+  app.add_option("--checkpoint-every", a.checkpoint_every, "seconds between checkpoints (default 60)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--resume", a.resume,
+                 "continue the render a --checkpoint file holds (same scene and options; the image equals an "
+                 "uninterrupted run's)")
+      ->check(CLI::ExistingFile);
   app.add_option("--reference", a.reference, "log relative MSE against this image after every pass")->check(CLI::ExistingFile);
   app.add_option("--exposure", a.exposure, "exposure (stops) for PNG output");
   app.add_flag("-q,--quiet", a.quiet, "no progress bar and no summary line");
@@ -110,6 +121,23 @@ std::string method_for_scene_integrator(const std::string& type, Warnings& w) {
   return "path";
 }
 
+// What the image depends on, for checkpoint fingerprints: the scene file's bytes and every
+// option that changes a pass (not threads, outputs or verbosity).
+uint64_t render_fingerprint(const RenderArgs& a, const std::string& method, int total_spp) {
+  std::string text = fmt::format("scene={}\n", a.scene);
+  if (!a.scene.empty())
+    text += fmt::format("scene_bytes={:016x}\n",
+                        fingerprint_of(read_regular_file(a.scene, kMaxSceneTextBytes, "scene file")));
+  text += fmt::format("method={}\nspp={}\nseed={}\nwidth={}\nheight={}\nmax_depth={}\ntime_limit={}\n", method,
+                      total_spp, a.seed, a.width, a.height, a.max_depth, a.time_limit);
+  for (const auto& d : a.defines) text += "D " + d + "\n";
+  for (const auto& p : a.params) text += "p " + p + "\n";
+  for (const std::string* s : {&a.vpls, &a.clamp, &a.passes, &a.singularity, &a.threshold, &a.max_cut, &a.generator,
+                               &a.kernel, &a.evaluator, &a.compensation})
+    text += "o " + *s + "\n";
+  return fingerprint_of(text);
+}
+
 }  // namespace
 
 int run_render(const RenderArgs& a) {
@@ -122,6 +150,7 @@ int run_render(const RenderArgs& a) {
   if (outputs.empty()) outputs = {"manylight.exr", "manylight.png"};
   for (const auto& o : outputs) check_image_output(o);
   if (!a.stats_json.empty()) AtomicFile::check_writable(a.stats_json, "--stats-json");
+  if (!a.checkpoint.empty()) AtomicFile::check_writable(a.checkpoint, "--checkpoint");
 
   Timer t_load;
   Scene scene = load(a.scene, a.defines);
@@ -175,6 +204,18 @@ int run_render(const RenderArgs& a) {
   opt.seed = a.seed;
   opt.time_limit = a.time_limit;
   opt.progress = !a.quiet && ::isatty(2);
+  opt.checkpoint = a.checkpoint;
+  opt.checkpoint_every = a.checkpoint_every;
+  opt.fingerprint = render_fingerprint(a, method, opt.spp);
+  Checkpoint resumed;
+  if (!a.resume.empty()) {
+    resumed = read_checkpoint(a.resume);
+    if (resumed.fingerprint != opt.fingerprint)
+      fail("--resume: checkpoint '{}' was made by another scene or other options (method, parameters, samples, "
+           "seed, film size, time limit); give the command that made it",
+           a.resume);
+    opt.resume = &resumed;
+  }
   Image reference;
   if (!a.reference.empty()) reference = read_image(a.reference);
   RenderOutput out = render_scene(scene, *integrator, opt, stats, a.reference.empty() ? nullptr : &reference);

@@ -22,6 +22,8 @@ struct RenderArgs {
   std::string threshold, max_cut;                // and for -p threshold=... max_cut=... (cut-based methods)
   std::string generator, kernel, evaluator, compensation;  // the stages (= -p generator=... and so on)
   std::string stats_json, reference;
+  std::string checkpoint, resume;  // --checkpoint FILE, --resume FILE
+  double checkpoint_every = 60;
   bool quiet = false, verbose = false;
   float exposure = 0;
 };

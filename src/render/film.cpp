@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "core/error.h"
+
 namespace ml {
 
 namespace {
@@ -38,6 +40,11 @@ Vec2 sample_pixel_filter(const FilmDesc& film, Vec2 u) {
 }
 
 Film::Film(int width, int height) : w_(width), h_(height), px_(size_t(width) * size_t(height)) {}
+
+void Film::restore(std::vector<Pixel> px) {
+  if (px.size() != px_.size()) fail("film: {} pixels restored into a {} x {} film", px.size(), w_, h_);
+  px_ = std::move(px);
+}
 
 void Film::add_sum(int x, int y, const RGB& sum, uint32_t n) {
   Pixel& p = px_[size_t(y) * w_ + x];

@@ -29,11 +29,16 @@ class Film {
   Image image() const;  // the mean of each pixel's samples
   uint64_t samples(int x, int y) const { return px_[size_t(y) * w_ + x].n; }
 
- private:
+  // The sums themselves, for checkpoints: a film restored from pixels() continues exactly as
+  // the one it came from (the sums add up in the same order).
   struct Pixel {
     double r = 0, g = 0, b = 0;
     uint32_t n = 0;
   };
+  const std::vector<Pixel>& pixels() const { return px_; }
+  void restore(std::vector<Pixel> px);  // throws unless px has width x height entries
+
+ private:
   int w_, h_;
   std::vector<Pixel> px_;
 };

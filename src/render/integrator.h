@@ -20,6 +20,12 @@ struct RenderOptions {
   uint64_t seed = 0;
   double time_limit = 0;      // > 0: keep adding passes until this many seconds are spent
   bool progress = false;      // draw a progress bar on stderr
+  // Checkpoints (render/checkpoint.h): written to `checkpoint` every `checkpoint_every`
+  // seconds, on a stop request and at the end; `resume` continues one.
+  std::string checkpoint;
+  double checkpoint_every = 60;
+  uint64_t fingerprint = 0;
+  const struct Checkpoint* resume = nullptr;
 };
 
 // Called after each finished tile with the fraction of the current pass that is done.
