@@ -26,20 +26,7 @@ struct Result {
   std::string output;  // stdout and stderr together
 };
 
-Result run(const std::string& args) {
-  std::string cmd = std::string(MANYLIGHT_BINARY) + " " + args + " 2>&1";
-  Result r{-1, {}};
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
-  int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-// A shell command line, stdout and stderr together.
+// A shell command line, its output (what the command sends to stdout; add 2>&1 for stderr).
 Result run_shell(const std::string& cmd) {
   Result r{-1, {}};
   FILE* p = popen(cmd.c_str(), "r");
@@ -51,6 +38,9 @@ Result run_shell(const std::string& cmd) {
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
 }
+
+// `manylight ARGS`, stdout and stderr together.
+Result run(const std::string& args) { return run_shell(std::string(MANYLIGHT_BINARY) + " " + args + " 2>&1"); }
 
 // The number after "key": in a stats JSON file (NaN when absent).
 double json_number(const fs::path& file, const std::string& key);

@@ -39,6 +39,20 @@ struct BadFace {
   std::string what;
 };
 
+// The next token of a line (blank-separated), removed from `rest`; empty at its end.
+std::string_view next_token(std::string_view& rest) {
+  const size_t b = rest.find_first_not_of(" \t\r");
+  if (b == std::string_view::npos) {
+    rest = {};
+    return {};
+  }
+  rest.remove_prefix(b);
+  const size_t e = rest.find_first_of(" \t\r");
+  std::string_view tok = rest.substr(0, e);
+  rest.remove_prefix(e == std::string_view::npos ? rest.size() : e);
+  return tok;
+}
+
 // tinyobjloader reports out-of-range indices only as one warning pointing at the last line,
 // so on that error path we rescan the text the way it resolves indices (positive: 1-based
 // into the whole file; negative: relative to the count read so far) to name the line.
@@ -59,13 +73,7 @@ BadFace locate_bad_face(std::string_view text, long nv, long nvt, long nvn) {
     else if (starts_with_word(line, "vn")) ++seen[2];
     else if (starts_with_word(line, "f")) {
       std::string_view rest = line.substr(2);
-      while (!rest.empty()) {
-        size_t b = rest.find_first_not_of(" \t\r");
-        if (b == std::string_view::npos) break;
-        rest.remove_prefix(b);
-        size_t e = rest.find_first_of(" \t\r");
-        std::string_view tok = rest.substr(0, e);
-        rest.remove_prefix(e == std::string_view::npos ? rest.size() : e);
+      for (std::string_view tok = next_token(rest); !tok.empty(); tok = next_token(rest)) {
         for (int field = 0; field < 3 && !tok.empty(); ++field) {
           size_t slash = tok.find('/');
           std::string_view num = tok.substr(0, slash);
@@ -92,19 +100,6 @@ BadFace locate_bad_face(std::string_view text, long nv, long nvt, long nvn) {
 struct StrictScan {
   std::vector<size_t> nonfinite_vertices;  // 0-based v indices with a NaN or infinite coordinate
 };
-
-std::string_view next_token(std::string_view& rest) {
-  const size_t b = rest.find_first_not_of(" \t\r");
-  if (b == std::string_view::npos) {
-    rest = {};
-    return {};
-  }
-  rest.remove_prefix(b);
-  const size_t e = rest.find_first_of(" \t\r");
-  std::string_view tok = rest.substr(0, e);
-  rest.remove_prefix(e == std::string_view::npos ? rest.size() : e);
-  return tok;
-}
 
 StrictScan scan_strictly(const std::string& path, std::string_view text, Warnings& warnings) {
   static const char* const kKnown[] = {"v", "vt", "vn", "vp", "f", "l", "p", "o", "g", "s", "usemtl", "mtllib",
