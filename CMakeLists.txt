@@ -24,6 +24,15 @@ find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
 
+# AddressSanitizer + UndefinedBehaviorSanitizer for the whole build (tests included):
+#   cmake -G Ninja -S . -B build-asan -DMANYLIGHT_SANITIZE=ON && cmake --build build-asan
+#   ctest --test-dir build-asan -j2
+option(MANYLIGHT_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+if(MANYLIGHT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # One library holds everything but main(); the command, tests and benchmarks link it.
 # New method files are picked up by the glob (one file per method, DESIGN.md).
 file(GLOB_RECURSE MANYLIGHT_SOURCES CONFIGURE_DEPENDS

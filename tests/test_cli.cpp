@@ -375,6 +375,42 @@ TEST(Cli, ResumeFromACheckpointEqualsTheUninterruptedRenderBitForBit) {
   EXPECT_FALSE(fs::exists(d / "x.pfm"));
 }
 
+TEST(Cli, MemoryLimitRefusesARenderBeforeAllocatingIt) {
+  // Issue 19: 10^7 VPLs grew past 3.7 GB with nothing said; now the estimate is checked first.
+  fs::path d = temp_dir("memory");
+  ml::Timer t;
+  Result r = run("render --method lightcuts --vpls 10000000 --width 8 --height 8 --memory-limit 1G -o " +
+                 (d / "m.exr").string());
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.output.find("10000000 VPLs"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--memory-limit 1.0 GB"), std::string::npos) << r.output;
+  // The default limit is most of the machine: MRCS's reduced matrix over 2^26 VPLs is not.
+  Result big = run("render --method mrcs --vpls 67108864 --width 8 --height 8 -o " + (d / "m.exr").string());
+  EXPECT_NE(big.code, 0);
+  EXPECT_NE(big.output.find("this machine's memory"), std::string::npos) << big.output;
+  EXPECT_LT(t.seconds(), 10.0);  // refused, not attempted
+  EXPECT_FALSE(fs::exists(d / "m.exr"));
+  Result fits = run("render --method lightcuts --vpls 1000 --width 8 --height 8 --memory-limit 1G -q -o " +
+                    (d / "m.exr").string());
+  EXPECT_EQ(fits.code, 0) << fits.output;
+  Result bad = run("render --method ir --width 8 --height 8 --memory-limit lots -o " + (d / "x.exr").string());
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.output.find("'lots' is not a size"), std::string::npos) << bad.output;
+}
+
+TEST(Cli, TheProgressBarNamesTheStagesBeforeShading) {
+  // Issue 19: 4.8 s of VPL generation and tree building at 10^6 showed nothing. The bar is
+  // drawn on a terminal only: `script` gives the command one.
+  if (std::system("command -v script > /dev/null 2>&1") != 0) GTEST_SKIP() << "no `script` (util-linux) to make a terminal";
+  fs::path d = temp_dir("progress");
+  Result r = run_shell("script -qec '" + std::string(MANYLIGHT_BINARY) +
+                       " render --method lightcuts --vpls 20000 --width 16 --height 16 -o " + (d / "p.exr").string() +
+                       "' /dev/null 2>&1");
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("generating VPLs"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("(light tree)"), std::string::npos) << r.output;
+}
+
 TEST(Cli, MethodsListsPresetsAndEveryStageRow) {
   Result r = run("methods");
   ASSERT_EQ(r.code, 0) << r.output;

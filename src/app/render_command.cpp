@@ -12,6 +12,7 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/file_read.h"
+#include "core/memory.h"
 #include "core/image.h"
 #include "core/parallel.h"
 #include "io/loaders.h"
@@ -66,6 +67,9 @@ void add_render_options(CLI::App& app, RenderArgs& a) {
                    : std::string("the time limit must be a positive number of seconds, not '" + s + "'");
       });
   app.add_option("--stats-json", a.stats_json, "write the timings and counts as JSON");
+  app.add_option("--memory-limit", a.memory_limit,
+                 "refuse, before rendering, a render whose estimated memory exceeds this (e.g. 8G; default: 80% of "
+                 "the machine's memory)");
   app.add_option("--checkpoint", a.checkpoint,
                  "write the film and the pass state to this file after whole passes (every --checkpoint-every "
                  "seconds, on SIGINT/SIGTERM and at the end), for --resume");
@@ -199,6 +203,18 @@ int run_render(const RenderArgs& a) {
   for (const auto& w : scene.warnings.list()) std::fprintf(stderr, "manylight: warning: %s\n", w.c_str());
   if (a.verbose) std::fprintf(stderr, "%s%s\n", scene.to_string().c_str(), integrator->to_string().c_str());
 
+  // Refuse what cannot fit before allocating it: 10^7 VPLs once grew past 3.7 GB silently.
+  {
+    const double limit = a.memory_limit.empty() ? 0.8 * double(physical_memory_bytes())
+                                                : double(parse_byte_size(a.memory_limit, "--memory-limit"));
+    std::string what;
+    const double need = integrator->memory_estimate(scene, what) + 28.0 * scene.film.width * scene.film.height;
+    if (limit > 0 && need > limit)
+      fail("the render needs about {} ({}), more than {} {}; lower --vpls or the film size, or raise --memory-limit",
+           format_bytes(need), what, a.memory_limit.empty() ? "80% of this machine's memory," : "--memory-limit",
+           format_bytes(limit));
+    if (a.verbose && !what.empty()) std::fprintf(stderr, "memory estimate: %s (%s)\n", format_bytes(need).c_str(), what.c_str());
+  }
   RenderOptions opt;
   opt.spp = integrator->total_spp(a.spp > 0 ? a.spp : scene.spp, a.spp > 0);
   opt.seed = a.seed;

@@ -24,6 +24,7 @@ struct RenderArgs {
   std::string stats_json, reference;
   std::string checkpoint, resume;  // --checkpoint FILE, --resume FILE
   double checkpoint_every = 60;
+  std::string memory_limit;  // --memory-limit SIZE; empty: 80% of the machine's memory
   bool quiet = false, verbose = false;
   float exposure = 0;
 };

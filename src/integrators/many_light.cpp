@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 
 #include "core/error.h"
+#include "core/memory.h"
 #include "render/direct_lighting.h"
+#include "render/progress.h"
 
 namespace ml {
 
@@ -102,6 +104,16 @@ std::string ManyLightIntegrator::to_string() const {
                      kernel_->to_string(), evaluator_->to_string(), compensation_->to_string());
 }
 
+double ManyLightIntegrator::memory_estimate(const Scene& scene, std::string& what) const {
+  const double n = double(generator_->expected_vpls());
+  const double pixels = double(scene.film.width) * double(scene.film.height);
+  const double vpl = n * double(sizeof(VPL)), kernel = n * kernel_->bytes_per_vpl(),
+               evaluator = n * evaluator_->bytes_per_vpl() + pixels * evaluator_->bytes_per_pixel();
+  what = fmt::format("{} VPLs: {} for their records, {} for kernel '{}', {} for evaluator '{}'", size_t(n),
+                     format_bytes(vpl), format_bytes(kernel), names_[1], format_bytes(evaluator), names_[2]);
+  return vpl + kernel + evaluator;
+}
+
 VPLSet ManyLightIntegrator::generate(const Scene& scene, uint64_t seed, int pass, uint64_t& rays) const {
   return generator_->generate(scene, GenerateContext{seed, pass, max_depth_, direct_as_vpls_}, rays);
 }
@@ -175,6 +187,7 @@ void ManyLightIntegrator::render_pass(const Scene& scene, const RenderOptions& o
                                       int spp, Film& film, RenderStats& stats, const ProgressFn& progress) {
   Timer t_gen;
   uint64_t rays = 0;
+  progress_stage("generating VPLs");
   VPLSet set = generate(scene, opt.seed, pass, rays);
   stats.add_seconds("vpl_generation", t_gen.seconds());
   stats.closest_rays += rays;
@@ -182,12 +195,15 @@ void ManyLightIntegrator::render_pass(const Scene& scene, const RenderOptions& o
   stats.values["light_paths_per_pass"] = double(set.light_paths);
   stats.values["vpl_bytes_per_pass"] = double(set.bytes());
   generator_->add_stats(stats);
+  progress_stage("preparing the kernel and the evaluator (light tree)");
   kernel_->prepare(scene, set);
   evaluator_->prepare(scene, set, kernel_->bounds());
   compensation_->prepare(scene, *kernel_, direct_as_vpls_);
+  progress_stage("shading");
   set_ = &set;
   const ShadeCounts sc = run_receiver_pass(scene, opt, pass, first_sample, spp, film, stats, progress, *this);
   set_ = nullptr;
+  progress_stage(nullptr);
   evaluator_->add_stats(stats);
   total_.add(sc);
   pixel_passes_ += uint64_t(film.width()) * uint64_t(film.height());

@@ -44,6 +44,13 @@ class Integrator {
   virtual void render_pass(const Scene& scene, const RenderOptions& opt, int pass, int first_sample, int spp,
                            Film& film, RenderStats& stats, const ProgressFn& progress) = 0;
   virtual std::string to_string() const { return name(); }
+  // The bytes a pass of this integrator allocates on `scene` beyond the scene itself, and what
+  // they are for (so a render too big for --memory-limit is refused before it starts).
+  virtual double memory_estimate(const Scene& scene, std::string& what) const {
+    (void)scene;
+    (void)what;
+    return 0;
+  }
 };
 
 // Creates an integrator by name ("path", ...). Reads its parameters from `params` (marking

@@ -17,7 +17,9 @@ class ProgressBar {
   void done();
 
  private:
+  friend void progress_stage(const char* stage);
   void draw(double fraction);
+  double last_fraction_ = 0;
   std::string label_;
   bool enabled_;
   bool finished_ = false;
@@ -25,5 +27,10 @@ class ProgressBar {
   double last_draw_ = -1;
   std::mutex mutex_;
 };
+
+// What the render is doing when it is not shading pixels ("generating VPLs", "building the
+// light tree"; nullptr: back to shading), shown on the active bar at once: a long build is
+// not silent. `stage` must outlive the call (a literal).
+void progress_stage(const char* stage);
 
 }  // namespace ml

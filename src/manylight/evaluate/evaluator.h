@@ -56,6 +56,9 @@ class VPLEvaluator {
   virtual int spp_per_pass(int requested, bool explicit_request) const { return explicit_request ? requested : 1; }
   // Whether cluster bounds hold for sphere kernels (virtual spherical lights).
   virtual bool supports_spheres() const { return true; }
+  // Bytes per VPL and per film pixel that prepare() and shading allocate (the memory estimate).
+  virtual double bytes_per_vpl() const { return 0; }
+  virtual double bytes_per_pixel() const { return scope() == EvalScope::Image ? 2.0 * sizeof(Receiver) : 0.0; }
   virtual std::string to_string() const = 0;
   // Method figures (light-tree build time and size, ...), as RenderStats::values; called
   // after each pass.

@@ -34,6 +34,8 @@ class ImportanceCachingEvaluator final : public MatrixEvaluator {
   void shade_all(const Scene& scene, const ImageReceivers& rec, const VPLSet& vpls, const VPLKernel& kernel,
                  uint64_t seed, std::vector<RGB>& out, ShadeCounts& counts, RenderStats& stats) const override;
   std::string to_string() const override;
+  // Per cache, two CDFs over the VPLs and the full rows while they are built.
+  double bytes_per_vpl() const override { return (2.0 + 2.0) * sizeof(float) * o_.caches + 64.0; }
 
  private:
   ImportanceCachingOptions o_;

@@ -112,6 +112,10 @@ struct LightTreeStats {
   std::string to_string() const;
 };
 
+// What building and holding a tree costs per light, at most: the classified lights of the
+// build and about two nodes per light (bytes_per_light() reports the held part, ~164 bytes).
+inline constexpr double kLightTreeBytesPerLight = double(sizeof(TreeLight)) + 2.0 * 170.0;
+
 class LightTree {
  public:
   static constexpr uint32_t kNone = ~0u;

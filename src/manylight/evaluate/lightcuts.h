@@ -89,6 +89,7 @@ class LightcutsEvaluator final : public VPLEvaluator {
   void shade_image(const Scene& scene, const ImageGrid& grid, const VPLSet& vpls, const VPLKernel& kernel,
                    const ImageSample& sample, std::vector<RGB>& out, ShadeCounts& counts, RenderStats& stats) override;
   std::string to_string() const override;
+  double bytes_per_vpl() const override { return kLightTreeBytesPerLight; }
   void add_stats(RenderStats& stats) const override;
   const LightTree& tree() const { return tree_; }
   const LightcutsOptions& options() const { return opt_; }

@@ -34,6 +34,8 @@ class LightSliceEvaluator final : public MatrixEvaluator {
   void shade_all(const Scene& scene, const ImageReceivers& rec, const VPLSet& vpls, const VPLKernel& kernel,
                  uint64_t seed, std::vector<RGB>& out, ShadeCounts& counts, RenderStats& stats) const override;
   std::string to_string() const override;
+  // The reduced matrix: one row per slice.
+  double bytes_per_vpl() const override { return 3.0 * sizeof(float) * o_.slices + 64.0; }
 
  private:
   LightSliceOptions o_;

@@ -29,6 +29,7 @@ class MrcsEvaluator final : public MatrixEvaluator {
                  uint64_t seed, std::vector<RGB>& out, ShadeCounts& counts, RenderStats& stats) const override;
   std::string to_string() const override;
   const MrcsOptions& options() const { return o_; }
+  double bytes_per_vpl() const override { return 3.0 * sizeof(float) * o_.rows + 64.0; }  // the reduced matrix
 
  private:
   MrcsOptions o_;

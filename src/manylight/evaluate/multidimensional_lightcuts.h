@@ -89,6 +89,7 @@ class MultidimensionalLightcuts final : public VPLEvaluator {
   const LightTree& tree() const { return tree_; }
   const MDLCOptions& options() const { return opt_; }
   std::string to_string() const override;
+  double bytes_per_vpl() const override { return kLightTreeBytesPerLight; }
 
  private:
   MDLCOptions opt_;

@@ -38,6 +38,7 @@ class StochasticLightcutsEvaluator final : public VPLEvaluator {
   RGB shade(const Scene& scene, const Receiver& r, const VPLSet& vpls, const VPLKernel& kernel, EvalScratch& scratch,
             ShadeCounts& counts) const override;
   std::string to_string() const override;
+  double bytes_per_vpl() const override { return kLightTreeBytesPerLight; }
   void add_stats(RenderStats& stats) const override;
   const LightTree& tree() const { return tree_; }
   // Changes the seed without rebuilding the tree (tests average over many seeds).

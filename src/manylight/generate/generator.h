@@ -24,6 +24,8 @@ class VPLGenerator {
   // The VPL set of one pass; `rays`: closest-hit rays traced.
   virtual VPLSet generate(const Scene& scene, const GenerateContext& ctx, uint64_t& rays) const = 0;
   virtual std::string to_string() const = 0;
+  // How many VPLs a pass makes, at most about (the memory estimate).
+  virtual size_t expected_vpls() const = 0;
   // Figures of the last generate() (RenderStats::values).
   virtual void add_stats(RenderStats& stats) const { (void)stats; }
 };

@@ -37,6 +37,7 @@ class RandomWalkGenerator final : public VPLGenerator {
   explicit RandomWalkGenerator(const RandomWalkOptions& o) : o_(o) {}
   VPLSet generate(const Scene& scene, const GenerateContext& ctx, uint64_t& rays) const override;
   std::string to_string() const override;
+  size_t expected_vpls() const override { return o_.target_vpls; }
 
  private:
   RandomWalkOptions o_;

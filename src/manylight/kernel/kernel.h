@@ -64,6 +64,8 @@ class VPLKernel {
   // needs a bound to restore).
   virtual bool bounded() const { return false; }
   virtual std::string to_string() const = 0;
+  // Bytes of the per-VPL data prepare() keeps (the memory estimate).
+  virtual double bytes_per_vpl() const { return 0; }
 };
 
 }  // namespace ml

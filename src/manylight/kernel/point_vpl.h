@@ -37,6 +37,7 @@ class PointVPLKernel final : public VPLKernel {
   float g_bound() const { return g_bound_; }
   KernelBounds bounds() const override { return KernelBounds{g_bound_, false, {}}; }
   bool bounded() const override { return clamping_ > 0.f || g_bound_ < kInfinity; }
+  double bytes_per_vpl() const override { return double(sizeof(Prepared) + sizeof(Vec3)); }
 
  private:
   // Per-VPL data decoded once per set: the hot loop then does no octahedral decoding, no

@@ -59,6 +59,7 @@ class VSLKernel final : public VPLKernel {
   // Per-VPL radii for the next prepare() (index j: VPL j; <= 0 or past the end: the rule).
   void set_radii(std::vector<float> radii) { own_radii_ = std::move(radii); }
   KernelBounds bounds() const override { return KernelBounds{kInfinity, true, radii_}; }
+  double bytes_per_vpl() const override { return point_.bytes_per_vpl() + double(sizeof(Prepared) + 2 * sizeof(float)); }
 
  private:
   // Per-VPL data decoded once per set (as PointVPLKernel does): frame, incident direction
