@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # One command for a fresh Debian 12 machine: installs the dependencies (Debian packages),
 # builds manylight (Release, assertions on), renders the built-in Cornell box to
-# out/cornell-box.{exr,png}; with --test it then runs the whole test suite (CTest).
+# out/cornell-box.{exr,png}; with --test it then runs the whole test suite (CTest), and the
+# suite again built with AddressSanitizer + UndefinedBehaviorSanitizer (build-asan/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc 2>/dev/null || echo 2)
@@ -14,4 +15,8 @@ mkdir -p out
 
 if [ "${1:-}" = "--test" ]; then
   ctest --test-dir build --output-on-failure -j"$jobs"
+  # The same suite under AddressSanitizer + UndefinedBehaviorSanitizer (a build of its own).
+  cmake -G Ninja -S . -B build-asan -DCMAKE_BUILD_TYPE=Release -DMANYLIGHT_SANITIZE=ON
+  cmake --build build-asan -j"$jobs"
+  ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir build-asan --output-on-failure -j"$jobs"
 fi
