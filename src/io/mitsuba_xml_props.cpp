@@ -126,9 +126,11 @@ const std::string& value_attr(const XmlNode& n) {
 }
 
 void check_attrs(const XmlNode& n, std::initializer_list<const char*> allowed) {
-  for (const auto& [k, v] : n.attrs)
+  for (const auto& attr : n.attrs) {
+    const std::string& k = attr.first;  // (a named variable: clang 14 cannot capture bindings)
     if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return k == a; }))
       fail_at(n, fmt::format("unexpected attribute '{}'", k));
+  }
 }
 
 Vec3 xyz_of(const XmlNode& n, float def) {
