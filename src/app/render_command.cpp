@@ -208,7 +208,8 @@ int run_render(const RenderArgs& a) {
     const double limit = a.memory_limit.empty() ? 0.8 * double(physical_memory_bytes())
                                                 : double(parse_byte_size(a.memory_limit, "--memory-limit"));
     std::string what;
-    const double need = integrator->memory_estimate(scene, what) + 28.0 * scene.film.width * scene.film.height;
+    const double need = integrator->memory_estimate(scene, what) +
+                        double(sizeof(Film::Pixel)) * scene.film.width * scene.film.height;
     if (limit > 0 && need > limit)
       fail("the render needs about {} ({}), more than {} {}; lower --vpls or the film size, or raise --memory-limit",
            format_bytes(need), what, a.memory_limit.empty() ? "80% of this machine's memory," : "--memory-limit",

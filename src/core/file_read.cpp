@@ -30,12 +30,6 @@ void check_stat(const struct stat& st, const std::string& path, uint64_t max_byt
 
 }  // namespace
 
-void check_regular_file(const std::string& path, uint64_t max_bytes, const std::string& what) {
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) fail("{} '{}' cannot be read: {}", what, path, std::strerror(errno));
-  check_stat(st, path, max_bytes, what);
-}
-
 std::string read_regular_file(const std::string& path, uint64_t max_bytes, const std::string& what) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0) fail("{} '{}' cannot be read: {}", what, path, std::strerror(errno));

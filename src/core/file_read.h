@@ -10,10 +10,8 @@ namespace ml {
 inline constexpr uint64_t kMaxSceneTextBytes = uint64_t(1) << 30;  // XML, OBJ, MTL: 1 GiB
 inline constexpr uint64_t kMaxBinaryBytes = uint64_t(8) << 30;     // meshes, images: 8 GiB
 
-// Throws ml::Error "<what> '<path>': ..." unless path is a regular file of at most max_bytes.
-void check_regular_file(const std::string& path, uint64_t max_bytes, const std::string& what);
-// The whole file, after check_regular_file(); read through a descriptor opened without
-// blocking, so that a file swapped for a FIFO between the check and the read cannot hang.
+// The whole file; throws ml::Error "<what> '<path>' ..." unless it is a regular file of at most
+// max_bytes. Opened without blocking and checked on the open descriptor, so a FIFO cannot hang.
 std::string read_regular_file(const std::string& path, uint64_t max_bytes, const std::string& what);
 
 }  // namespace ml

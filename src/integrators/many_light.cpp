@@ -23,7 +23,8 @@ SingularityChoice parse_singularity(const ParamSet& p) {
   if (m == "clamp") return {"point", "none"};
   if (m == "vsl") return {"vsl", nullptr};
   if (m == "compensate") return {nullptr, "path"};
-  if (m == "screen-space" || m == "local") return {nullptr, m == "local" ? "local" : "screen-space"};
+  if (m == "screen-space") return {nullptr, "screen-space"};
+  if (m == "local") return {nullptr, "local"};
   fail("{}: parameter 'singularity' must be 'clamp', 'vsl', 'compensate', 'screen-space' or 'local', not '{}'",
        p.origin("singularity"), m);
 }

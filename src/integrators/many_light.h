@@ -53,7 +53,6 @@ class ManyLightIntegrator final : public Integrator, private ReceiverShading {
 
   // The VPL set of pass `pass` (exposed for tests and benchmarks).
   VPLSet generate(const Scene& scene, uint64_t seed, int pass, uint64_t& rays) const;
-  const std::string& stage_name(int stage) const { return names_[stage]; }  // 0 generator ... 3 compensation
 
  private:
   // ReceiverShading

@@ -86,6 +86,9 @@ RGB PathTracer::li(const Scene& scene, const Ray& camera_ray, Sampler& sampler, 
     const BSDF& bsdf = *si.bsdf;
     BSDFContext ctx{si.uv, TransportMode::Radiance};
     const Vec3 wo = si.to_local(-ray.d);
+    // Seen from below one of its normals the surface scatters nothing: no light leaks through
+    // shading normals (SurfaceInteraction::same_side_of_both_normals); the path ends here.
+    if (!si.same_side_of_both_normals(-ray.d)) break;
 
     // Next-event estimation (a path of depth + 1 segments, allowed by the check above).
     if (bsdf.has_non_delta() && !scene.lights.empty()) {
@@ -99,9 +102,8 @@ RGB PathTracer::li(const Scene& scene, const Ray& camera_ray, Sampler& sampler, 
     float u_lobe = sampler.next_1d();
     BSDFSample bs = bsdf.sample(ctx, wo, u_lobe, sampler.next_2d());
     if (!bs.valid() || bs.weight.is_black()) break;
-    // No light leaks through shading normals (SurfaceInteraction::same_side_of_both_normals).
     const Vec3 wi_world = si.to_world(bs.wi);
-    if (!si.same_side_of_both_normals(-ray.d) || !si.same_side_of_both_normals(wi_world)) break;
+    if (!si.same_side_of_both_normals(wi_world)) break;
     beta *= bs.weight;
     prev_bsdf_pdf = bs.pdf;
     prev_delta = (bs.lobe & kLobeSpecular) != 0;

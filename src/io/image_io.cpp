@@ -389,18 +389,26 @@ Image read_image(const std::string& path, bool srgb_8bit) {
   }
 }
 
-void check_image_output(const std::string& path) {
+namespace {
+
+// The output format by extension, or an error naming the file.
+std::string output_extension(const std::string& path) {
   const std::string ext = lower_extension(path);
   if (ext != ".exr" && ext != ".pfm" && ext != ".png")
     fail("cannot write image '{}': unknown extension '{}' (expected .exr, .pfm or .png)", path, ext);
+  return ext;
+}
+
+}  // namespace
+
+void check_image_output(const std::string& path) {
+  output_extension(path);
   AtomicFile::check_writable(path, "output image");
 }
 
 void write_image_to(AtomicFile& file, const Image& img, float exposure) {
   const std::string& path = file.target();
-  const std::string ext = lower_extension(path);
-  if (ext != ".exr" && ext != ".pfm" && ext != ".png")
-    fail("cannot write image '{}': unknown extension '{}' (expected .exr, .pfm or .png)", path, ext);
+  const std::string ext = output_extension(path);
   if (img.width <= 0 || img.height <= 0) fail("cannot write image '{}': empty image ({} x {})", path, img.width, img.height);
   if (img.pixels.size() != size_t(img.width) * size_t(img.height))
     fail("cannot write image '{}': {} pixels for a {} x {} image", path, img.pixels.size(), img.width, img.height);
@@ -419,13 +427,7 @@ void write_image_to(AtomicFile& file, const Image& img, float exposure) {
 }
 
 void write_image(const std::string& path, const Image& img, float exposure) {
-  const std::string ext = lower_extension(path);
-  if (ext != ".exr" && ext != ".pfm" && ext != ".png")
-    fail("cannot write image '{}': unknown extension '{}' (expected .exr, .pfm or .png)", path, ext);
-  const fs::path parent = fs::path(path).parent_path();
-  std::error_code ec;
-  if (!parent.empty() && !fs::is_directory(parent, ec))
-    fail("cannot write image '{}': directory '{}' does not exist", path, parent.string());
+  check_image_output(path);
   AtomicFile file(path);
   write_image_to(file, img, exposure);
   file.commit();

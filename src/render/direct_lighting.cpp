@@ -16,8 +16,8 @@ RGB sample_light_mis(const Scene& scene, const SurfaceInteraction& si, const Vec
   if (!s.valid()) return RGB(0.f);
   // Light from infinity that the scene's closed box stops (enclosure.h): zero, no ray needed.
   if (std::isinf(s.dist) && scene.enclosure().blocks(si.p, s.wi)) return RGB(0.f);
-  // No light through the surface (shading-normal leaks): both directions above both normals.
-  if (!si.same_side_of_both_normals(s.wi) || !si.same_side_of_both_normals(si.to_world(wo))) return RGB(0.f);
+  // No light through the surface (shading-normal leaks).
+  if (!si.same_side_of_both_normals(s.wi)) return RGB(0.f);
   Vec3 wi = si.to_local(s.wi);
   const BSDF& bsdf = *si.bsdf;
   RGB f = bsdf.f(ctx, wo, wi);
@@ -36,22 +36,25 @@ RGB estimate_direct(const Scene& scene, const SurfaceInteraction& si, const Vec3
   const BSDF& bsdf = *si.bsdf;
   if (!bsdf.has_non_delta() || scene.lights.empty()) return L;
   const LightSampler& ls = scene.light_sampler();
+  // Seen from below one of its normals the surface receives nothing (no shading-normal leaks);
+  // the random numbers are drawn all the same, so that the sampler's sequence does not change.
+  const bool wo_valid = si.same_side_of_both_normals(si.to_world(wo));
 
   // Light sampling.
   float pmf = 0.f;
   float u_light = sampler.next_1d();
   Vec2 u_pos = sampler.next_2d();
   int l = ls.sample(u_light, &pmf);
-  L += sample_light_mis(scene, si, wo, ctx, l, pmf, u_pos, counts);
+  if (wo_valid) L += sample_light_mis(scene, si, wo, ctx, l, pmf, u_pos, counts);
 
   // BSDF sampling: the ray may hit an area light or escape to an environment light.
   float u_lobe = sampler.next_1d();
   BSDFSample bs = bsdf.sample(ctx, wo, u_lobe, sampler.next_2d());
-  if (!bs.valid()) return L;
+  if (!bs.valid() || !wo_valid) return L;
   // A delta lobe (a plastic's coating) reaches lights that light sampling never can: weight 1.
   const bool delta = (bs.lobe & kLobeSpecular) != 0;
   const Vec3 wi_world = si.to_world(bs.wi);
-  if (!si.same_side_of_both_normals(wi_world) || !si.same_side_of_both_normals(si.to_world(wo))) return L;
+  if (!si.same_side_of_both_normals(wi_world)) return L;
   Ray ray = si.spawn(wi_world);
   SurfaceInteraction hit;
   ++counts.closest_rays;

@@ -43,7 +43,6 @@ void install_interrupt_handlers() {
 }
 
 bool stop_requested() { return g_stop.load(std::memory_order_relaxed); }
-void request_stop() { g_stop.store(true); }
 int stop_signal() { return g_signal.load(); }
 
 }  // namespace ml

@@ -7,9 +7,8 @@ namespace ml {
 
 // Installs the handlers for SIGINT and SIGTERM (the command line does; tests may).
 void install_interrupt_handlers();
-// Whether a stop was asked for (by a signal or request_stop()).
+// Whether a signal asked for a stop.
 bool stop_requested();
-void request_stop();
 // The signal that asked for the stop (0: none), for the exit status 128 + signal.
 int stop_signal();
 

@@ -34,15 +34,17 @@ namespace {
 struct AtomicShadeCounts {
   std::atomic<double> bounded{0}, unbounded{0};
   std::atomic<uint64_t> rays{0}, cut{0}, max_cut{0}, receivers{0}, discarded{0}, gather_nodes{0};
+  // Called once per receiver by the per-receiver pass: fields that are zero (the cut figures
+  // of brute force, the luminances of an unbounded kernel) cost no atomic operation.
   void add(const ShadeCounts& c) {
-    bounded.fetch_add(c.bounded_luminance, std::memory_order_relaxed);
-    unbounded.fetch_add(c.unbounded_luminance, std::memory_order_relaxed);
-    rays.fetch_add(c.shadow_rays, std::memory_order_relaxed);
-    cut.fetch_add(c.cut_size, std::memory_order_relaxed);
-    atomic_max(max_cut, c.max_cut_size);
-    receivers.fetch_add(c.receivers, std::memory_order_relaxed);
-    discarded.fetch_add(c.discarded_clusters, std::memory_order_relaxed);
-    gather_nodes.fetch_add(c.gather_nodes, std::memory_order_relaxed);
+    if (c.bounded_luminance != 0) bounded.fetch_add(c.bounded_luminance, std::memory_order_relaxed);
+    if (c.unbounded_luminance != 0) unbounded.fetch_add(c.unbounded_luminance, std::memory_order_relaxed);
+    if (c.shadow_rays) rays.fetch_add(c.shadow_rays, std::memory_order_relaxed);
+    if (c.cut_size) cut.fetch_add(c.cut_size, std::memory_order_relaxed);
+    if (c.max_cut_size) atomic_max(max_cut, c.max_cut_size);
+    if (c.receivers) receivers.fetch_add(c.receivers, std::memory_order_relaxed);
+    if (c.discarded_clusters) discarded.fetch_add(c.discarded_clusters, std::memory_order_relaxed);
+    if (c.gather_nodes) gather_nodes.fetch_add(c.gather_nodes, std::memory_order_relaxed);
   }
   ShadeCounts load() const {
     return ShadeCounts{.shadow_rays = rays.load(),
