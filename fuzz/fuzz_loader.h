@@ -15,7 +15,8 @@ namespace ml::fuzz {
 
 template <class F>
 int run_on_file(const uint8_t* data, size_t size, const char* ext, F&& load) {
-  static const std::string path = std::string("/tmp/manylight-fuzz-") + std::to_string(::getpid()) + ext;
+  static const std::string prefix = std::string("/tmp/manylight-fuzz-") + std::to_string(::getpid());
+  const std::string path = prefix + ext;
   if (FILE* f = std::fopen(path.c_str(), "wb")) {
     std::fwrite(data, 1, size, f);
     std::fclose(f);

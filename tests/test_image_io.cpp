@@ -257,6 +257,39 @@ TEST_F(ImageIo, ReadsHdrTgaJpegAndGreyPng) {
   EXPECT_EQ(g.at(1, 0), RGB(51 / 255.f));  // one channel expands to grey RGB
 }
 
+// Fuzzing found both: a PNG chunk length stb would allocate before reading, and a TGA whose
+// missing pixels stb reads as zeros. Each is an error naming the file, not an allocation.
+TEST_F(ImageIo, PngChunkLengthsAndTgaSizesAreCheckedAgainstTheFile) {
+  std::vector<unsigned char> flat(16 * 16 * 3, 90);
+  ASSERT_TRUE(stbi_write_png(file("ok.png").c_str(), 16, 16, 3, flat.data(), 16 * 3));
+  std::ifstream in(file("ok.png"), std::ios::binary);
+  std::string png((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t idat = png.find("IDAT");
+  ASSERT_NE(idat, std::string::npos);
+  png[idat - 4] = '\x7f';  // the length's high byte: about 2 GB
+  write_raw(file("long-chunk.png"), png);
+  try {
+    read_image(file("long-chunk.png"));
+    ADD_FAILURE() << "a PNG chunk longer than the file was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("long-chunk.png"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("chunk 'IDAT'"), std::string::npos) << e.what();
+  }
+
+  for (int rle : {1, 0}) {
+    stbi_write_tga_with_rle = rle;
+    const std::string name = rle ? "rle.tga" : "raw.tga";
+    ASSERT_TRUE(stbi_write_tga(file(name).c_str(), 16, 16, 3, flat.data()));
+    EXPECT_EQ(read_image(file(name)).at(3, 3), read_image(file("ok.png")).at(3, 3)) << name;
+    std::ifstream t(file(name), std::ios::binary);
+    std::string tga((std::istreambuf_iterator<char>(t)), std::istreambuf_iterator<char>());
+    tga[13] = '\x40';  // width 16 -> 16400
+    write_raw(file("wide-" + name), tga);
+    expect_error_naming([&] { read_image(file("wide-" + name)); }, "wide-" + name);
+  }
+  stbi_write_tga_with_rle = 1;
+}
+
 TEST_F(ImageIo, Srgb8BitDecodingIsMitsubaDefault) {
   const unsigned char px[9] = {0, 0, 0, 128, 128, 128, 255, 255, 255};
   ASSERT_TRUE(stbi_write_png(file("s.png").c_str(), 3, 1, 3, px, 9));
@@ -298,6 +331,22 @@ TEST_F(ImageIo, MissingAndGarbageFilesNameTheFile) {
   std::memcpy(&huge[at + key.size() + 12], &big, 4);  // max.y
   write_raw(file("huge.exr"), huge);
   expect_error_naming([&] { read_image(file("huge.exr")); }, "huge.exr");
+  // Fuzzing found it: an attribute of a type OpenEXR does not know, declaring 800 MB in a small
+  // file, which OpenEXR allocates before reading. Refused from the header walk, naming it.
+  const std::string order = std::string("lineOrder\0lineOrder\0", 20);
+  const size_t order_at = bytes.find(order);
+  ASSERT_NE(order_at, std::string::npos);
+  std::string inflated = bytes;
+  inflated.replace(order_at, order.size(), std::string("lineOrdeY\0lineOrdeX\0", 20));
+  const int32_t declared = 800 << 20;
+  std::memcpy(&inflated[order_at + order.size()], &declared, 4);
+  write_raw(file("inflated.exr"), inflated);
+  try {
+    read_image(file("inflated.exr"));
+    ADD_FAILURE() << "an inflated EXR attribute was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("attribute 'lineOrdeY' declares 838860800 bytes"), std::string::npos) << e.what();
+  }
 }
 
 TEST_F(ImageIo, BadPfmHeadersAreErrors) {

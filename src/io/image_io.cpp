@@ -27,6 +27,7 @@
 #include <OpenEXR/ImfRgbaFile.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <bit>
 #include <cctype>
@@ -39,6 +40,7 @@
 #include <fstream>
 #include <mutex>
 #include <string_view>
+#include <unordered_map>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -140,6 +142,73 @@ ExrRgbNames find_rgb_channels(const Imf::ChannelList& channels) {
   return {};
 }
 
+// OpenEXR allocates header attributes at sizes the file declares before reading them, so a
+// 400-byte file can ask for 2 GB (fuzzing found both routes: an opaque attribute's size, and a
+// preview's width x height). Walk the header(s) first as OpenEXR 3.1 reads them: fixed-size
+// types by their own size, a channel list by its entries (both ignore the declared size), the
+// rest by the declared size; everything must fit in the file. (Layout: magic, version, then per
+// part attributes "name\0type\0" int32 size, value; a null name ends a header, and multi-part
+// files end their list of headers with one more null.)
+void check_exr_attribute_sizes(const std::string& path) {
+  static const std::unordered_map<std::string, int> kFixedSize = {
+      {"box2i", 16},   {"box2f", 16},   {"chromaticities", 32}, {"compression", 1}, {"envmap", 1},  {"float", 4},
+      {"double", 8},   {"int", 4},      {"keycode", 28},        {"lineOrder", 1},   {"m33f", 36},   {"m33d", 72},
+      {"m44f", 64},    {"m44d", 128},   {"rational", 8},        {"tiledesc", 9},    {"timecode", 8}, {"v2i", 8},
+      {"v2f", 8},      {"v2d", 16},     {"v3i", 12},            {"v3f", 12},        {"v3d", 24},    {"deepImageState", 1}};
+  std::ifstream in(path, std::ios::binary);
+  in.seekg(0, std::ios::end);
+  const int64_t file_size = in.tellg();
+  in.seekg(4);
+  static_assert(std::endian::native == std::endian::little, "EXR headers are little-endian");
+  auto truncated = [&]() { fail("cannot read image '{}': EXR header is truncated", path); };
+  auto read_u32 = [&]() {
+    uint32_t v = 0;
+    if (!in.read(reinterpret_cast<char*>(&v), 4)) truncated();
+    return v;
+  };
+  auto read_name = [&](std::string& out) {  // a null-terminated string of at most 255 bytes
+    out.clear();
+    for (char c; in.get(c);) {
+      if (c == '\0') return;
+      if (out.size() >= 255) fail("cannot read image '{}': EXR attribute name longer than 255 bytes", path);
+      out += c;
+    }
+    truncated();
+  };
+  auto skip = [&](const std::string& name, int64_t bytes) {
+    const int64_t left = file_size - int64_t(in.tellg());
+    if (bytes < 0 || bytes > left)
+      fail("cannot read image '{}': EXR attribute '{}' declares {} bytes, {} are left in the file (corrupt header)", path,
+           name, bytes, left);
+    in.seekg(bytes, std::ios::cur);
+  };
+  const bool multipart = (read_u32() & 0x1000u) != 0;
+  std::string name, type, channel;
+  for (;;) {
+    read_name(name);
+    if (name.empty()) {  // the end of a header
+      if (!multipart) return;
+      char next = 0;
+      if (!in.get(next)) truncated();
+      if (next == '\0') return;  // the end of the list of headers
+      in.unget();
+      continue;
+    }
+    read_name(type);
+    const int64_t size = int32_t(read_u32());
+    if (auto fixed = kFixedSize.find(type); fixed != kFixedSize.end()) {
+      skip(name, fixed->second);
+    } else if (type == "chlist") {
+      for (read_name(channel); !channel.empty(); read_name(channel)) skip(name, 16);
+    } else if (type == "preview") {
+      const int64_t w = read_u32(), h = read_u32();
+      skip(name, 4 * w * h);
+    } else {
+      skip(name, size);
+    }
+  }
+}
+
 Image read_exr(const std::string& path) {
   // OpenEXR sizes its line-offset table and tile buffers from the header while opening, before
   // we see the data window; these limits make its sanityCheck() refuse an absurd header first.
@@ -149,6 +218,7 @@ Image read_exr(const std::string& path) {
     Imf::Header::setMaxImageSize(1 << 20, 1 << 20);
     Imf::Header::setMaxTileSize(1 << 13, 1 << 13);
   });
+  check_exr_attribute_sizes(path);
   Imf::InputFile file(path.c_str());
   const Imf::Header& header = file.header();
   const Imath::Box2i dw = header.dataWindow();
@@ -302,12 +372,44 @@ StbKind sniff(const std::vector<unsigned char>& b, const std::string& ext) {
   return StbKind::Unknown;
 }
 
+// stb grows its PNG data buffer to each chunk's declared length before reading it (up to 4 GB
+// from a tiny file; fuzzing found it), so the chunk lengths are checked against the file first.
+void check_png_chunk_lengths(const std::string& path, const std::vector<unsigned char>& b) {
+  for (size_t at = 8; at + 8 <= b.size();) {
+    const uint64_t length = (uint64_t(b[at]) << 24) | (uint64_t(b[at + 1]) << 16) | (uint64_t(b[at + 2]) << 8) | b[at + 3];
+    const std::string_view type(reinterpret_cast<const char*>(&b[at + 4]), 4);
+    const size_t left = b.size() - at - 8;  // after the length and type fields
+    if (length + 4 > left)                   // data, then its CRC
+      fail("cannot read image '{}': PNG chunk '{}' at byte {} declares {} bytes, {} are left in the file (corrupt file)",
+           path, type, at, length, left);
+    if (type == "IEND") return;
+    at += length + 12;  // length, type, data, CRC
+  }
+}
+
+// stb reads past the end of a TGA as zeros, so a truncated or garbage .tga "decodes" to a black
+// image as large as its header says (fuzzing found 800 MB from 60 bytes). The pixel data must be
+// in the file: all of it when uncompressed, one packet per 128 pixels at least when RLE.
+void check_tga_size(const std::string& path, const std::vector<unsigned char>& b) {
+  if (b.size() < 18) fail("cannot read image '{}': TGA header is truncated", path);
+  auto u16 = [&](size_t at) { return uint64_t(b[at]) | (uint64_t(b[at + 1]) << 8); };
+  const uint64_t type = b[2], palette = u16(5) * ((uint64_t(b[7]) + 7) / 8);
+  const uint64_t pixels = u16(12) * u16(14), pixel_bytes = std::max<uint64_t>(1, (uint64_t(b[16]) + 7) / 8);
+  const uint64_t data = 18 + b[0] + palette;
+  const uint64_t needed = data + (type >= 9 ? (pixels + 127) / 128 * (1 + pixel_bytes) : pixels * pixel_bytes);
+  if (needed > b.size())
+    fail("cannot read image '{}': TGA of {} x {} pixels needs at least {} bytes, the file has {} (truncated or not a TGA)",
+         path, u16(12), u16(14), needed, b.size());
+}
+
 Image read_stb(const std::string& path, const std::string& ext, bool srgb_8bit) {
   const std::vector<unsigned char> bytes = read_file_bytes(path);
   if (bytes.size() > size_t(INT_MAX)) fail("cannot read image '{}': file too large", path);
   const StbKind kind = sniff(bytes, ext);
   if (kind == StbKind::Unknown)
     fail("cannot read image '{}': not a PNG, JPEG or Radiance HDR file (unrecognised signature)", path);
+  if (kind == StbKind::Png) check_png_chunk_lengths(path, bytes);
+  if (kind == StbKind::Tga) check_tga_size(path, bytes);
   const auto* data = bytes.data();
   const int len = int(bytes.size());
 
@@ -316,12 +418,14 @@ Image read_stb(const std::string& path, const std::string& ext, bool srgb_8bit) 
     fail("cannot read image '{}': {}", path, stbi_failure_reason());
   check_dimensions(path, w, h);
 
-  Image img(w, h);
+  // The image is allocated after stb decoded the file, not from the header: a 300-byte PNG can
+  // claim 60 million pixels, and stb's decoder fails on the missing data before it allocates.
   const size_t n = size_t(w) * size_t(h);
   if (kind == StbKind::Hdr) {
     // Radiance HDR stores linear radiance: no transfer function.
     float* px = stbi_loadf_from_memory(data, len, &w, &h, &comp, 3);
     if (!px) fail("cannot read image '{}': {}", path, stbi_failure_reason());
+    Image img(w, h);
     for (size_t i = 0; i < n; ++i) img.pixels[i] = RGB(px[3 * i], px[3 * i + 1], px[3 * i + 2]);
     stbi_image_free(px);
     return img;
@@ -332,6 +436,7 @@ Image read_stb(const std::string& path, const std::string& ext, bool srgb_8bit) 
   if (stbi_is_16_bit_from_memory(data, len)) {
     stbi_us* px = stbi_load_16_from_memory(data, len, &w, &h, &comp, 3);
     if (!px) fail("cannot read image '{}': {}", path, stbi_failure_reason());
+    Image img(w, h);
     for (size_t i = 0; i < n; ++i)
       img.pixels[i] = RGB(decode(px[3 * i] / 65535.f), decode(px[3 * i + 1] / 65535.f), decode(px[3 * i + 2] / 65535.f));
     stbi_image_free(px);
@@ -342,6 +447,7 @@ Image read_stb(const std::string& path, const std::string& ext, bool srgb_8bit) 
   for (int i = 0; i < 256; ++i) table[i] = decode(float(i) / 255.f);
   stbi_uc* px = stbi_load_from_memory(data, len, &w, &h, &comp, 3);
   if (!px) fail("cannot read image '{}': {}", path, stbi_failure_reason());
+  Image img(w, h);
   for (size_t i = 0; i < n; ++i) img.pixels[i] = RGB(table[px[3 * i]], table[px[3 * i + 1]], table[px[3 * i + 2]]);
   stbi_image_free(px);
   return img;
