@@ -1,5 +1,6 @@
 // The generator rows (stages.h). A new generator: its file and one row here.
 #include "manylight/generate/random_walk.h"
+#include "manylight/generate/rejection.h"
 
 namespace ml {
 
@@ -7,6 +8,8 @@ const std::vector<StageRow<VPLGenerator>>& generator_table() {
   static const std::vector<StageRow<VPLGenerator>> table = {
       {"random-walk", "light paths by random walks, a VPL at every vertex (Keller 1997; §4.1, Eq. 6)", "",
        &random_walk_params, &create_random_walk_generator},
+      {"rejection", "random-walk VPLs kept by their estimated image contribution (Georgiev & Slusallek 2010; §4.2.1, Eq. 7)",
+       "", &rejection_params, &create_rejection_generator},
   };
   return table;
 }

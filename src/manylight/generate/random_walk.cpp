@@ -156,17 +156,42 @@ VPLSet generate_random_walk_vpls(const Scene& scene, const RandomWalkOptions& op
   }
   // Eq. 6: every VPL's flux is divided by the number of light paths.
   for (VPL& v : set.vpls) v.flux = v.flux / float(paths);
-  if (opt.direct_as_vpls) {
-    for (size_t l = 0; l < scene.lights.size(); ++l)
-      if (scene.lights[l]->is_delta() && keep_depth(0, opt.max_depth)) {
-        VPL v;
-        v.flux = RGB(1.f);
-        v.set_index_type(uint32_t(l), VPLType::LightRef);
-        set.vpls.push_back(v);
-      }
-  }
+  append_delta_light_vpls(scene, opt, set);
   set.light_paths = paths;
   return set;
+}
+
+void append_delta_light_vpls(const Scene& scene, const RandomWalkOptions& opt, VPLSet& set) {
+  if (!opt.direct_as_vpls) return;
+  for (size_t l = 0; l < scene.lights.size(); ++l)
+    if (scene.lights[l]->is_delta() && keep_depth(0, opt.max_depth)) {
+      VPL v;
+      v.flux = RGB(1.f);
+      v.set_index_type(uint32_t(l), VPLType::LightRef);
+      set.vpls.push_back(v);
+    }
+}
+
+LightPathBatch trace_light_paths(const Scene& scene, const RandomWalkOptions& opt, uint64_t first, size_t count) {
+  LightPathBatch out;
+  if (scene.lights.empty() || count == 0) return out;
+  const size_t n_blocks = (count + kPathsPerBlock - 1) / kPathsPerBlock;
+  std::vector<BlockResult> blocks(n_blocks);
+  parallel_for(n_blocks, 1, [&](size_t b0, size_t b1) {
+    for (size_t b = b0; b < b1; ++b)
+      for (size_t i = b * kPathsPerBlock; i < std::min(count, (b + 1) * kPathsPerBlock); ++i) {
+        Sampler sampler(hash_combine(opt.seed, 0x5eed5eedULL), first + i);
+        trace_light_path(scene, opt, sampler, blocks[b]);
+        blocks[b].path_end.push_back(uint32_t(blocks[b].vpls.size()));
+      }
+  });
+  for (BlockResult& br : blocks) {
+    const uint32_t base = uint32_t(out.vpls.size());
+    out.vpls.insert(out.vpls.end(), br.vpls.begin(), br.vpls.end());
+    for (uint32_t e : br.path_end) out.path_end.push_back(base + e);
+    out.rays += br.rays;
+  }
+  return out;
 }
 
 VPLSet RandomWalkGenerator::generate(const Scene& scene, const GenerateContext& ctx, uint64_t& rays) const {

@@ -31,6 +31,19 @@ struct RandomWalkOptions {
 
 VPLSet generate_random_walk_vpls(const Scene& scene, const RandomWalkOptions& opt, uint64_t& rays_cast);
 
+// The VPLs of light paths [first, first + count) of the walk that opt.seed fixes (the same
+// paths generate_random_walk_vpls makes), fluxes not yet divided by a number of paths (Eq. 6
+// is the caller's); path_end[i] is vpls.size() after path i. Parallel, independent of the
+// thread count. Generators that filter or reweight the walk's VPLs start from it (§4.2).
+struct LightPathBatch {
+  std::vector<VPL> vpls;
+  std::vector<uint32_t> path_end;
+  uint64_t rays = 0;
+};
+LightPathBatch trace_light_paths(const Scene& scene, const RandomWalkOptions& opt, uint64_t first, size_t count);
+// The delta lights' LightRef VPLs (exact, added once per set) when direct light is VPLs.
+void append_delta_light_vpls(const Scene& scene, const RandomWalkOptions& opt, VPLSet& set);
+
 // The generator row `random-walk`: parameters vpls (target VPLs per pass) and rr_depth.
 class RandomWalkGenerator final : public VPLGenerator {
  public:

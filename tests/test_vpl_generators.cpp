@@ -1,0 +1,138 @@
+// The VPL generators of §4.2 (rejection, camera VPLs, Metropolis): each must be unbiased with
+// respect to the VPL estimator it feeds (no bound: the mean over seeds converges to the path
+// tracer's image), on a view that sees a small part of the Cornell box, so that most light
+// paths miss what the camera sees; and each must put more of its VPL flux where the camera looks.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "core/image.h"
+#include "image_test_util.h"
+#include "integrators/many_light.h"
+#include "integrators/path_tracer.h"
+#include "io/loaders.h"
+#include "manylight/generate/pilot.h"
+#include "manylight/generate/random_walk.h"
+#include "manylight/generate/rejection.h"
+#include "render/render_loop.h"
+
+using namespace ml;
+
+namespace {
+
+const std::string kBox = std::string(MANYLIGHT_SHARED_DIR) + "/references/cornell-box/scene.xml";
+
+// The Cornell box seen through a narrow field of view: a patch of the back wall and floor.
+Scene narrow_view(int size, float fov = 12.f) {
+  Scene s = load_scene(kBox);
+  s.film.width = s.film.height = size;
+  s.camera.fov_deg = fov;
+  s.build();
+  return s;
+}
+
+Image render_many_light(const Scene& s, const std::string& generator, int vpls, int passes, uint64_t seed,
+                        RenderStats& stats, const std::vector<std::pair<std::string, std::string>>& extra = {}) {
+  ParamSet p;
+  p.set("generator", generator, "test");
+  p.set("evaluator", "brute-force", "test");
+  p.set("vpls", std::to_string(vpls), "test");
+  p.set("passes", std::to_string(passes), "test");
+  for (const auto& [k, v] : extra) p.set(k, v, "test");
+  ManyLightIntegrator ir(p);
+  RenderOptions opt;
+  opt.spp = ir.total_spp(1, false);
+  opt.seed = seed;
+  return render_scene(s, ir, opt, stats).image;
+}
+
+Image render_path(const Scene& s, int spp) {
+  ParamSet p;
+  PathTracer pt(p);
+  RenderOptions opt;
+  opt.spp = spp;
+  opt.seed = 5;
+  RenderStats st;
+  return render_scene(s, pt, opt, st).image;
+}
+
+double mean_luminance(const Image& img) {
+  double m = 0;
+  for (const RGB& c : img.pixels) m += c.luminance();
+  return m / double(img.pixels.size());
+}
+
+// The generator's image over `seeds` independent renders against the path tracer: the image
+// mean within 3% and 2x2 block means within 8% (the Cornell box has no caustics, so with no
+// bound the only error left is noise).
+void expect_unbiased(const std::string& generator, int vpls, int passes, int seeds,
+                     const std::vector<std::pair<std::string, std::string>>& extra = {}) {
+  const Scene s = narrow_view(8);
+  const Image ref = render_path(s, 4096);
+  Image sum(8, 8);
+  for (int seed = 0; seed < seeds; ++seed) {
+    RenderStats st;
+    Image img = render_many_light(s, generator, vpls, passes, uint64_t(seed) + 1, st, extra);
+    for (size_t i = 0; i < sum.pixels.size(); ++i) sum.pixels[i] += img.pixels[i] / float(seeds);
+  }
+  EXPECT_NEAR(mean_luminance(sum) / mean_luminance(ref), 1.0, 0.03) << generator;
+  const Image a = test::box_downsample(sum, 4), b = test::box_downsample(ref, 4);
+  for (size_t i = 0; i < a.pixels.size(); ++i)
+    EXPECT_NEAR(a.pixels[i].luminance() / b.pixels[i].luminance(), 1.0, 0.08) << generator << " block " << i;
+}
+
+}  // namespace
+
+TEST(PilotReceivers, CoverTheFilmAndSeeTheScene) {
+  const Scene s = narrow_view(16);
+  uint64_t rays = 0;
+  auto receivers = trace_pilot_receivers(s, 64, 3, -1, rays);
+  EXPECT_EQ(receivers.size(), 64u);  // the narrow view sees walls everywhere
+  EXPECT_EQ(rays, 64u);
+  double w = 0;
+  for (const PilotReceiver& r : receivers) w += r.weight;
+  EXPECT_NEAR(w, 1.0, 1e-5);
+}
+
+TEST(RejectionGenerator, UnbiasedAgainstThePathTracer) { expect_unbiased("rejection", 400, 8, 6); }
+
+TEST(RejectionGenerator, KeepsVplsTheCameraSeesAndCountsThem) {
+  // Most random-walk VPLs light the narrow view's patch little: the kept set has more of its
+  // flux where the pilot receivers are, and the statistics say what was done.
+  const Scene s = narrow_view(16);
+  RejectionOptions o;
+  o.target_vpls = 2000;
+  GenerateContext ctx;
+  ctx.seed = 9;
+  uint64_t rays = 0;
+  RejectionStats st;
+  VPLSet kept = generate_rejection_vpls(s, o, ctx, rays, st);
+  EXPECT_GE(kept.size(), 2000u);
+  EXPECT_EQ(st.accepted, kept.size());
+  EXPECT_GT(st.candidates, st.accepted + st.accepted / 4);  // a real share rejected
+  EXPECT_GT(st.pilot_seconds, 0.0);
+  EXPECT_GT(st.average_contribution, 0.0);
+  RandomWalkOptions w;
+  w.target_vpls = 2000;
+  w.seed = 9;
+  VPLSet walk = generate_random_walk_vpls(s, w, rays);
+  uint64_t r2 = 0;
+  auto receivers = trace_pilot_receivers(s, 256, 77, -1, r2);
+  auto seen_share = [&](const VPLSet& set) {  // the mean image contribution per unit of flux
+    double c = 0;
+    for (const VPL& v : set.vpls) c += pilot_contribution(s, receivers, v, r2) / v.flux.luminance();
+    return c / double(set.size());
+  };
+  EXPECT_GT(seen_share(kept), 1.3 * seen_share(walk));
+}
+
+TEST(RejectionGenerator, BadParametersAreErrors) {
+  for (const auto& [k, v] : std::vector<std::pair<std::string, std::string>>{
+           {"epsilon", "0"}, {"epsilon", "2"}, {"pilot", "0"}, {"pilot_vpls", "-1"}, {"vpls", "0"}}) {
+    ParamSet p;
+    p.set("generator", "rejection", "test");
+    p.set(k, v, "test");
+    EXPECT_THROW(ManyLightIntegrator{p}, Error) << k << "=" << v;
+  }
+}
