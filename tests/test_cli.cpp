@@ -530,6 +530,28 @@ TEST(Cli, EveryManyLightMethodRendersEveryScene) {
     }
 }
 
+TEST(Cli, EveryGeneratorRendersEveryScene) {
+  // The §4.2 generators on every Mitsuba scene and OBJ of ../shared/scenes, through Lightcuts
+  // (the stage test renders every generator with every evaluator on the Cornell box).
+  std::vector<std::string> scenes;
+  for (const char* rel : {"scenes/sponza-dabrovic/scene.xml", "scenes/veach-ajar/scene.xml",
+                          "scenes/modern-hall/scene.xml", "references/cornell-box/scene.xml"})
+    scenes.push_back(shared(rel));
+  for (auto& e : fs::recursive_directory_iterator(shared("scenes"))) {
+    if (e.path().extension() != ".obj" || e.path().filename() == "water.obj") continue;
+    if (e.path().parent_path().filename() == "models") continue;
+    scenes.push_back(e.path().string());
+  }
+  for (const std::string& scene : scenes)
+    for (const char* g : {"rejection -p pilot=16 -p pilot_vpls=16", "camera -p camera=16"}) {
+      fs::path d = temp_dir("generators");
+      Result r = run("render " + scene + " --generator " + g + " --evaluator lightcuts --vpls 60 --width 16 --height 12 -q -o " +
+                     (d / "o.exr").string());
+      EXPECT_EQ(r.code, 0) << scene << " " << g << "\n" << r.output;
+      if (r.code == 0) EXPECT_TRUE(ml::read_image((d / "o.exr").string()).mean().is_finite()) << scene << " " << g;
+    }
+}
+
 TEST(Cli, SingularityOptionSelectsTheMethod) {
   fs::path d = temp_dir("singularity");
   // Each mode selects its kernel or compensation: -v prints the integrator's stages.

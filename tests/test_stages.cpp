@@ -182,6 +182,10 @@ const std::vector<ParamWiring>& wirings() {
   static const std::vector<ParamWiring> w = {
       {"vpls", "60", {}},
       {"rr_depth", "3", {}},
+      {"pilot", "4", {{"generator", "rejection"}}},
+      {"pilot_vpls", "3", {{"generator", "rejection"}}},
+      {"epsilon", "0.5", {{"generator", "rejection"}}},
+      {"camera", "30", {{"generator", "camera"}}},
       {"clamp", "2", {}},
       {"clamping", "0.2", {}},
       {"clamp_contribution", "0.001", {}},

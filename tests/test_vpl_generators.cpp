@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+
+#include "core/parallel.h"
 #include <string>
 
 #include "core/image.h"
@@ -12,6 +14,7 @@
 #include "integrators/many_light.h"
 #include "integrators/path_tracer.h"
 #include "io/loaders.h"
+#include "manylight/generate/camera_vpls.h"
 #include "manylight/generate/pilot.h"
 #include "manylight/generate/random_walk.h"
 #include "manylight/generate/rejection.h"
@@ -47,8 +50,9 @@ Image render_many_light(const Scene& s, const std::string& generator, int vpls, 
   return render_scene(s, ir, opt, stats).image;
 }
 
-Image render_path(const Scene& s, int spp) {
+Image render_path(const Scene& s, int spp, int max_depth = -1) {
   ParamSet p;
+  p.set("max_depth", std::to_string(max_depth), "test");
   PathTracer pt(p);
   RenderOptions opt;
   opt.spp = spp;
@@ -69,7 +73,10 @@ double mean_luminance(const Image& img) {
 void expect_unbiased(const std::string& generator, int vpls, int passes, int seeds,
                      const std::vector<std::pair<std::string, std::string>>& extra = {}) {
   const Scene s = narrow_view(8);
-  const Image ref = render_path(s, 4096);
+  int max_depth = -1;
+  for (const auto& [k, v] : extra)
+    if (k == "max_depth") max_depth = std::stoi(v);
+  const Image ref = render_path(s, 4096, max_depth);
   Image sum(8, 8);
   for (int seed = 0; seed < seeds; ++seed) {
     RenderStats st;
@@ -135,4 +142,40 @@ TEST(RejectionGenerator, BadParametersAreErrors) {
     p.set(k, v, "test");
     EXPECT_THROW(ManyLightIntegrator{p}, Error) << k << "=" << v;
   }
+}
+
+TEST(CameraGenerator, UnbiasedAgainstThePathTracer) {
+  expect_unbiased("camera", 300, 8, 6, {{"camera", "200"}});
+}
+
+TEST(CameraGenerator, MakesFirstBounceVplsWhereTheCameraLooks) {
+  const Scene s = narrow_view(16);
+  CameraVPLOptions o;
+  o.light_vpls = 500;
+  o.camera_paths = 400;
+  GenerateContext ctx;
+  ctx.seed = 4;
+  uint64_t rays = 0;
+  CameraVPLStats st;
+  VPLSet set = generate_camera_vpls(s, o, ctx, rays, st);
+  EXPECT_EQ(st.camera_rays, uint64_t(pilot_camera_rays(s, 400)));
+  EXPECT_GT(st.camera_vpls, 100u);  // diffuse walls: a sub-path makes one unless its light connection is blocked
+  EXPECT_EQ(set.size(), st.light_vpls + st.camera_vpls);
+  EXPECT_GT(st.density_rays, 0u);
+  // The camera VPLs carry a real share of the first-bounce flux, and all fluxes are finite.
+  EXPECT_GT(st.camera_flux_share, 0.1);
+  EXPECT_LT(st.camera_flux_share, 0.95);
+  for (const VPL& v : set.vpls) EXPECT_TRUE(v.flux.is_finite());
+  // Deterministic, and the same for one thread and two.
+  set_thread_count(1);
+  VPLSet again = generate_camera_vpls(s, o, ctx, rays, st);
+  set_thread_count(0);
+  ASSERT_EQ(again.size(), set.size());
+  for (size_t i = 0; i < set.size(); ++i) EXPECT_EQ(again.vpls[i].flux, set.vpls[i].flux) << i;
+}
+
+TEST(CameraGenerator, CameraOnlyFirstBounceIsUnbiasedAtMaxDepthThree) {
+  // With max_depth 3 only first-bounce VPLs light the image: the MIS weights must sum to one
+  // for every pair (y, z), else this is off. (Checks the weights apart from deeper VPLs.)
+  expect_unbiased("camera", 300, 8, 6, {{"camera", "200"}, {"max_depth", "3"}});
 }

@@ -5,6 +5,7 @@
 // constant/envmap `radiance` arriving from the environment.
 #pragma once
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "core/color.h"
@@ -20,6 +21,7 @@ struct LightSampleLi {
   float dist = kInfinity;   // to the sampled point; infinite for directional and environment
   Vec3 p;                   // the point on the light (unset for infinite lights)
   Vec3 n;                   // its normal (zero for point-like and infinite lights)
+  Vec3 ns;                  // area lights: the emitting (shading) normal there, for pdf_le_dir
   RGB L;                    // radiance arriving along -wi (point lights: intensity / dist^2)
   float pdf = 0;            // solid angle at the receiver; for delta lights the value 1
   bool delta = false;       // true for point, spot and directional lights: no MIS possible
@@ -53,6 +55,14 @@ class Light {
   virtual RGB le_infinite(const Vec3& dir) const { (void)dir; return RGB(0.f); }
 
   virtual LightSampleLe sample_le(Vec2 u_pos, Vec2 u_dir) const = 0;
+  // The solid-angle density of sample_le's direction `dir` from an origin with emitting normal
+  // n (LightSampleLe::n, LightSampleLi::ns); its position density is the one sample_li uses.
+  // Empty for lights whose origins are not points of the light (directional, environment):
+  // generators that weight light paths against connections to lights (camera VPLs) skip those.
+  virtual std::optional<float> pdf_le_dir(const Vec3& n, const Vec3& dir) const {
+    (void)n, (void)dir;
+    return std::nullopt;
+  }
   // Total emitted power (flux, W); the light sampler picks lights in proportion to it.
   virtual RGB power() const = 0;
 

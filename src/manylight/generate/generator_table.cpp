@@ -1,4 +1,5 @@
 // The generator rows (stages.h). A new generator: its file and one row here.
+#include "manylight/generate/camera_vpls.h"
 #include "manylight/generate/random_walk.h"
 #include "manylight/generate/rejection.h"
 
@@ -10,6 +11,8 @@ const std::vector<StageRow<VPLGenerator>>& generator_table() {
        &random_walk_params, &create_random_walk_generator},
       {"rejection", "random-walk VPLs kept by their estimated image contribution (Georgiev & Slusallek 2010; §4.2.1, Eq. 7)",
        "", &rejection_params, &create_rejection_generator},
+      {"camera", "VPLs at camera sub-paths' second vertices, MIS-weighted with light paths (Segovia et al. 2006; §4.2.3)",
+       "", &camera_vpl_params, &create_camera_vpl_generator},
   };
   return table;
 }

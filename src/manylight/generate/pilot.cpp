@@ -8,11 +8,28 @@
 
 namespace ml {
 
+namespace {
+
+struct Grid {
+  int nx, ny;
+};
+Grid pilot_grid(const Scene& scene, int count) {
+  const int w = std::max(1, scene.film.width), h = std::max(1, scene.film.height);
+  const int nx = std::max(1, int(std::lround(std::sqrt(double(count) * w / h))));
+  return Grid{nx, std::max(1, (count + nx - 1) / nx)};
+}
+
+}  // namespace
+
+int pilot_camera_rays(const Scene& scene, int count) {
+  const Grid g = pilot_grid(scene, count);
+  return g.nx * g.ny;
+}
+
 std::vector<PilotReceiver> trace_pilot_receivers(const Scene& scene, int count, uint64_t seed, int max_depth,
                                                  uint64_t& rays) {
   const int w = std::max(1, scene.film.width), h = std::max(1, scene.film.height);
-  const int nx = std::max(1, int(std::lround(std::sqrt(double(count) * w / h))));
-  const int ny = std::max(1, (count + nx - 1) / nx);
+  const auto [nx, ny] = pilot_grid(scene, count);
   const float weight = 1.f / float(nx * ny);
   std::vector<PilotReceiver> out;
   for (int k = 0; k < nx * ny; ++k) {

@@ -22,6 +22,9 @@ struct PilotReceiver {
 std::vector<PilotReceiver> trace_pilot_receivers(const Scene& scene, int count, uint64_t seed, int max_depth,
                                                  uint64_t& rays);
 
+// How many camera rays trace_pilot_receivers(scene, count, ...) traces (its grid: about count).
+int pilot_camera_rays(const Scene& scene, int count);
+
 // The VPL's contribution to the image, estimated from the receivers: Σ_k w_k lum(Φ f_y G f_x V)
 // with the point kernel unbounded (Georgiev & Slusallek 2010, §4.2.1: Φ_i). One shadow ray per
 // receiver the VPL reaches; `rays` counts them.

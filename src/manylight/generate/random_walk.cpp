@@ -17,6 +17,7 @@ constexpr size_t kPathsPerBlock = 256;
 struct BlockResult {
   std::vector<VPL> vpls;
   std::vector<uint32_t> path_end;  // vpls.size() after each path, to cut at a path boundary
+  std::vector<LightPathOrigin> origins;  // one per path
   uint64_t rays = 0;
 };
 
@@ -24,6 +25,7 @@ bool keep_depth(int vertex, int max_depth) { return max_depth < 0 || vertex + 2 
 
 // One light path; fluxes are not yet divided by the number of paths.
 void trace_light_path(const Scene& scene, const RandomWalkOptions& opt, Sampler& sampler, BlockResult& out) {
+  out.origins.emplace_back();
   float pmf = 0.f;
   int l = scene.light_sampler().sample(sampler.next_1d(), &pmf);
   if (l < 0 || pmf <= 0.f) return;
@@ -31,6 +33,7 @@ void trace_light_path(const Scene& scene, const RandomWalkOptions& opt, Sampler&
   Vec2 u_pos = sampler.next_2d(), u_dir = sampler.next_2d();
   LightSampleLe le = light.sample_le(u_pos, u_dir);
   if (!le.valid()) return;
+  out.origins.back() = LightPathOrigin{le.p, le.n, l};
 
   // The emitter vertex (vertex 0) as a VPL, when direct light is rendered through VPLs.
   // Delta lights are added once per set as LightRef VPLs instead (exact, no sampling).
@@ -189,6 +192,7 @@ LightPathBatch trace_light_paths(const Scene& scene, const RandomWalkOptions& op
     const uint32_t base = uint32_t(out.vpls.size());
     out.vpls.insert(out.vpls.end(), br.vpls.begin(), br.vpls.end());
     for (uint32_t e : br.path_end) out.path_end.push_back(base + e);
+    out.origins.insert(out.origins.end(), br.origins.begin(), br.origins.end());
     out.rays += br.rays;
   }
   return out;

@@ -35,9 +35,16 @@ VPLSet generate_random_walk_vpls(const Scene& scene, const RandomWalkOptions& op
 // paths generate_random_walk_vpls makes), fluxes not yet divided by a number of paths (Eq. 6
 // is the caller's); path_end[i] is vpls.size() after path i. Parallel, independent of the
 // thread count. Generators that filter or reweight the walk's VPLs start from it (§4.2).
+// Where a light path started: the emitted ray's origin and normal (LightSampleLe), and the
+// light (-1: no path). The density of the path's first surface vertex follows from it.
+struct LightPathOrigin {
+  Vec3 p, n;
+  int light = -1;
+};
 struct LightPathBatch {
   std::vector<VPL> vpls;
   std::vector<uint32_t> path_end;
+  std::vector<LightPathOrigin> origins;  // per path
   uint64_t rays = 0;
 };
 LightPathBatch trace_light_paths(const Scene& scene, const RandomWalkOptions& opt, uint64_t first, size_t count);

@@ -51,12 +51,13 @@ VPLSet generate_rejection_vpls(const Scene& scene, const RejectionOptions& opt, 
   walk.seed = hash_combine(pass_seed, 0x92ULL);
   LightPathBatch pilot;
   for (uint64_t first = 0; pilot.vpls.size() < size_t(opt.pilot_vpls) && first < (uint64_t(1) << 20);) {
-    const size_t n = 256;
+    const size_t n = std::min(256, opt.pilot_vpls);
     LightPathBatch b = trace_light_paths(scene, walk, first, n);
     first += n;
     pilot.vpls.insert(pilot.vpls.end(), b.vpls.begin(), b.vpls.end());
     rays += b.rays;
   }
+  if (pilot.vpls.size() > size_t(opt.pilot_vpls)) pilot.vpls.resize(size_t(opt.pilot_vpls));  // an average: any cut
   const std::vector<float> pilot_phi = contributions(scene, receivers, pilot.vpls, rays);
   double phi_v = 0;
   for (float f : pilot_phi) phi_v += f;

@@ -67,6 +67,7 @@ class AreaLight final : public Light {
     s.dist = dist;
     s.p = sp.p;
     s.n = sp.ng;
+    s.ns = sp.ns;
     s.L = le(sp.ns, -s.wi);
     s.pdf = dist2 / (cos_light * area_);
     return s;
@@ -103,6 +104,10 @@ class AreaLight final : public Light {
     // cos/cos makes the weight differ from power().
     s.weight = radiance_ * (kPi * area_);
     return s;
+  }
+
+  std::optional<float> pdf_le_dir(const Vec3& n, const Vec3& dir) const override {
+    return std::max(dot(n, dir), 0.f) * kInvPi;  // cosine-weighted about the emitting normal
   }
 
   RGB power() const override { return radiance_ * (kPi * area_); }

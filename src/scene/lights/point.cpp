@@ -51,6 +51,8 @@ class PointLight final : public Light {
     return s;
   }
 
+  std::optional<float> pdf_le_dir(const Vec3&, const Vec3&) const override { return uniform_sphere_pdf(); }
+
   RGB power() const override { return intensity_ * (4.f * kPi); }
 
   std::string to_string() const override {

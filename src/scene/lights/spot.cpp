@@ -88,6 +88,10 @@ class SpotLight final : public Light {
     return s;
   }
 
+  std::optional<float> pdf_le_dir(const Vec3&, const Vec3& dir) const override {
+    return dot(frame_.n, dir) >= cos_cutoff_ ? uniform_cone_pdf(cos_cutoff_) : 0.f;
+  }
+
   RGB power() const override { return intensity_ * solid_angle_; }
 
   std::string to_string() const override {
