@@ -1,6 +1,7 @@
 // The `manylight` command end to end: default scene, outputs, stats, and bad input giving a
 // clear message and a non-zero exit.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <sys/wait.h>
 
@@ -45,10 +46,21 @@ Result run(const std::string& args) { return run_shell(std::string(MANYLIGHT_BIN
 // The number after "key": in a stats JSON file (NaN when absent).
 double json_number(const fs::path& file, const std::string& key);
 
+// A fresh folder per test process (the pid: test runs of several checkouts at once must not
+// share one), removed when the process ends.
 fs::path temp_dir(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("manylight-cli-" + name);
+  struct Made {
+    std::vector<fs::path> dirs;
+    ~Made() {
+      std::error_code ec;
+      for (const fs::path& d : dirs) fs::remove_all(d, ec);
+    }
+  };
+  static Made made;
+  fs::path d = fs::temp_directory_path() / ("manylight-cli-" + std::to_string(::getpid()) + "-" + name);
   fs::remove_all(d);
   fs::create_directories(d);
+  made.dirs.push_back(d);
   return d;
 }
 
@@ -550,6 +562,35 @@ TEST(Cli, EveryGeneratorRendersEveryScene) {
       EXPECT_EQ(r.code, 0) << scene << " " << g << "\n" << r.output;
       if (r.code == 0) EXPECT_TRUE(ml::read_image((d / "o.exr").string()).mean().is_finite()) << scene << " " << g;
     }
+}
+
+TEST(Cli, VplPointsWritesThePointCloudOfTheFirstPass) {
+  fs::path d = temp_dir("vpl-points");
+  const std::string ply = (d / "vpls.ply").string();
+  Result r = run("render --generator camera -p camera=64 --vpls 100 --width 16 --height 16 -q --vpl-points " + ply +
+                 " --stats-json " + (d / "s.json").string() + " -o " + (d / "o.exr").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream in(ply, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t count_at = bytes.find("element vertex ");
+  ASSERT_NE(count_at, std::string::npos);
+  const size_t n = std::stoul(bytes.substr(count_at + 15));
+  EXPECT_EQ(double(n), json_number(d / "s.json", "vpl_points_written"));
+  EXPECT_GE(double(n), json_number(d / "s.json", "vpls_per_pass") - 2);  // all but the delta lights (none here)
+  EXPECT_GT(n, 100u);  // light-path and camera VPLs
+  const size_t body = bytes.find("end_header\n") + 11;
+  EXPECT_EQ(bytes.size() - body, n * 41);  // 9 floats and 5 bytes per point
+  // Refused before rendering: no VPLs to show, or not a .ply name; nothing is written.
+  r = run("render --method path --width 8 --height 8 --vpl-points " + (d / "p.ply").string() + " -o " +
+          (d / "p.exr").string());
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.output.find("makes no VPLs"), std::string::npos) << r.output;
+  r = run("render --method ir --width 8 --height 8 --vpl-points " + (d / "p.txt").string() + " -o " +
+          (d / "p.exr").string());
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.output.find("must end in .ply"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(d / "p.exr"));
+  EXPECT_FALSE(fs::exists(d / "p.ply"));
 }
 
 TEST(Cli, SingularityOptionSelectsTheMethod) {

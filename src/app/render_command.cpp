@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -15,14 +16,18 @@
 #include "core/memory.h"
 #include "core/image.h"
 #include "core/parallel.h"
+#include "integrators/many_light.h"
 #include "io/loaders.h"
 #include "manylight/stages.h"
+#include "manylight/vpl_points.h"
 #include "render/checkpoint.h"
 #include "render/interrupt.h"
 #include "render/regions.h"
 #include "render/render_loop.h"
 
 namespace ml {
+
+namespace fs = std::filesystem;
 
 void add_render_options(CLI::App& app, RenderArgs& a) {
   app.add_option("scene", a.scene, "scene file (.xml Mitsuba 0.6/3, .obj); none: the built-in Cornell box");
@@ -67,6 +72,8 @@ void add_render_options(CLI::App& app, RenderArgs& a) {
                    : std::string("the time limit must be a positive number of seconds, not '" + s + "'");
       });
   app.add_option("--stats-json", a.stats_json, "write the timings and counts as JSON");
+  app.add_option("--vpl-points", a.vpl_points,
+                 "write the VPLs of the first pass rendered as a PLY point cloud (where the generator put them)");
   app.add_option("--memory-limit", a.memory_limit,
                  "refuse, before rendering, a render whose estimated memory exceeds this (e.g. 8G; default: 80% of "
                  "the machine's memory)");
@@ -155,6 +162,11 @@ int run_render(const RenderArgs& a) {
   for (const auto& o : outputs) check_image_output(o);
   if (!a.stats_json.empty()) AtomicFile::check_writable(a.stats_json, "--stats-json");
   if (!a.checkpoint.empty()) AtomicFile::check_writable(a.checkpoint, "--checkpoint");
+  if (!a.vpl_points.empty()) {
+    if (fs::path(a.vpl_points).extension() != ".ply")
+      fail("--vpl-points: '{}' must end in .ply (a PLY point cloud is written)", a.vpl_points);
+    AtomicFile::check_writable(a.vpl_points, "--vpl-points");
+  }
 
   Timer t_load;
   Scene scene = load(a.scene, a.defines);
@@ -194,6 +206,11 @@ int run_render(const RenderArgs& a) {
     params.set(k, v, "-p");
   }
   std::unique_ptr<Integrator> integrator = create_integrator(method, params);
+  auto* many_light = dynamic_cast<ManyLightIntegrator*>(integrator.get());
+  if (!a.vpl_points.empty()) {
+    if (!many_light) fail("--vpl-points: method '{}' makes no VPLs (give a many-light method or stage)", method);
+    many_light->keep_first_pass_vpls();
+  }
   for (const auto& name : params.unused()) {
     if (params.origin(name).rfind("-", 0) == 0)  // given on the command line
       fail("{}: method '{}' has no parameter '{}'", params.origin(name), method, name);
@@ -244,6 +261,10 @@ int run_render(const RenderArgs& a) {
   for (const auto& o : outputs) {
     files.push_back(std::make_unique<AtomicFile>(o));
     write_image_to(*files.back(), out.image, a.exposure);
+  }
+  if (!a.vpl_points.empty()) {
+    files.push_back(std::make_unique<AtomicFile>(a.vpl_points));
+    stats.values["vpl_points_written"] = double(write_vpl_points(*files.back(), many_light->first_pass_vpls()));
   }
   stats.add_seconds("write", t_write.seconds());
   stats.add_seconds("total", total.seconds());

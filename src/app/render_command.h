@@ -22,6 +22,7 @@ struct RenderArgs {
   std::string threshold, max_cut;                // and for -p threshold=... max_cut=... (cut-based methods)
   std::string generator, kernel, evaluator, compensation;  // the stages (= -p generator=... and so on)
   std::string stats_json, reference;
+  std::string vpl_points;  // --vpl-points FILE.ply: the first pass's VPLs as a point cloud
   std::string checkpoint, resume;  // --checkpoint FILE, --resume FILE
   double checkpoint_every = 60;
   std::string memory_limit;  // --memory-limit SIZE; empty: 80% of the machine's memory

@@ -196,6 +196,7 @@ void ManyLightIntegrator::render_pass(const Scene& scene, const RenderOptions& o
   stats.values["light_paths_per_pass"] = double(set.light_paths);
   stats.values["vpl_bytes_per_pass"] = double(set.bytes());
   generator_->add_stats(stats);
+  if (keep_first_pass_ && first_pass_vpls_.empty()) first_pass_vpls_ = set.vpls;
   progress_stage("preparing the kernel and the evaluator (light tree)");
   kernel_->prepare(scene, set);
   evaluator_->prepare(scene, set, kernel_->bounds());

@@ -53,6 +53,9 @@ class ManyLightIntegrator final : public Integrator, private ReceiverShading {
 
   // The VPL set of pass `pass` (exposed for tests and benchmarks).
   VPLSet generate(const Scene& scene, uint64_t seed, int pass, uint64_t& rays) const;
+  // Keep a copy of the first rendered pass's VPLs (the --vpl-points debug view).
+  void keep_first_pass_vpls() { keep_first_pass_ = true; }
+  const std::vector<VPL>& first_pass_vpls() const { return first_pass_vpls_; }
 
  private:
   // ReceiverShading
@@ -81,6 +84,8 @@ class ManyLightIntegrator final : public Integrator, private ReceiverShading {
   const VPLSet* set_ = nullptr;  // the VPL set of the pass being rendered
   ShadeCounts total_;            // shading figures over all passes so far
   uint64_t pixel_passes_ = 0;    // film pixels times passes rendered
+  bool keep_first_pass_ = false;
+  std::vector<VPL> first_pass_vpls_;
 };
 
 }  // namespace ml
