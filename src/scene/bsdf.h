@@ -14,6 +14,8 @@
 
 namespace ml {
 
+class BSDFVisitor;
+
 enum BSDFLobe : uint32_t {
   kLobeNone = 0,
   kLobeDiffuse = 1u << 0,
@@ -110,6 +112,8 @@ class BSDF {
   // allowed sides (Lambertian, one- or two-sided). Many-light kernels then evaluate f once
   // per receiver or VPL instead of once per pair (the hot loop of Eq. 8).
   virtual bool is_lambertian() const { return false; }
+  // Calls the visitor's overload for this BSDF's concrete class (scene/bsdf_visitor.h).
+  virtual void accept(BSDFVisitor& visitor) const = 0;
 
   bool has_delta() const { return lobes() & kLobeSpecular; }
   bool has_non_delta() const { return lobes() & (kLobeDiffuse | kLobeGlossy); }

@@ -1,16 +1,6 @@
-// Mitsuba's `roughplastic`: a rough dielectric coating (microfacet reflection, relative IOR
-// eta = int_ior / ext_ior) over a Lambertian base, one-sided:
-//   f = s F(wo . h) D(h) G(wo, wi, h) / (4 cos_o cos_i)
-//     + R' / pi * T(cos_o) T(cos_i) / eta^2,
-// where T(mu) = 1 - (albedo of the rough specular lobe at mu) is the transmittance into the
-// layer (tabulated at 64 cosines and interpolated linearly, as Mitsuba's
-// MI_ROUGH_TRANSMITTANCE_RES table), and R' = R / (1 - Fdr) (or R / (1 - R Fdr) when
-// `nonlinear`) with Fdr the hemispherically averaged internal reflectance of the rough coating
-// seen from inside (2 * integral of albedo(mu, 1 / eta) mu dmu). Sampling: the glossy lobe
-// through visible normals with probability proportional to (1 - T(cos_o)) * w, else
-// cosine-weighted, w = mean(specular) / (mean(diffuse) + mean(specular)).
-// Isotropic roughness only, as Mitsuba. Parameters: distribution, alpha, int_ior, ext_ior,
-// diffuse_reflectance, specular_reflectance, nonlinear.
+// Mitsuba's `roughplastic`; see rough_plastic.h.
+#include "scene/bsdfs/rough_plastic.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -19,175 +9,170 @@
 
 #include "core/error.h"
 #include "core/sampling.h"
+#include "scene/bsdf_visitor.h"
 #include "scene/bsdfs.h"
 #include "scene/bsdfs/sample_util.h"
 #include "scene/bsdfs/fresnel.h"
-#include "scene/bsdfs/microfacet.h"
 
 namespace ml {
 
 namespace {
 
-constexpr int kTableRes = 64;
-
 inline RGB vmax_rgb(const RGB& c, float lo) { return {std::max(c.r, lo), std::max(c.g, lo), std::max(c.b, lo)}; }
 
-class RoughPlastic final : public BSDF {
- public:
-  RoughPlastic(Microfacet distr, float eta, TextureRef diffuse, TextureRef spec, bool nonlinear)
-      : distr_(distr), eta_(eta), inv_eta2_(1.f / (eta * eta)), diffuse_(std::move(diffuse)), spec_(std::move(spec)),
-        nonlinear_(nonlinear) {
-    float d = diffuse_->mean().average(), s = spec_->mean().average();
-    spec_weight_ = (d + s) > 0.f ? s / (d + s) : 0.5f;
-    // Tables of the coating's transmittance from outside and its internal reflectance.
-    std::array<float, kTableRes> internal;
-    for (int i = 0; i < kTableRes; ++i) {
-      float mu = float(i) / float(kTableRes - 1);
-      // Resolutions keep the quadrature error below ~1e-3 (external, smooth in m) and ~4e-3
-      // (internal, where total internal reflection makes F discontinuous); their build cost
-      // is in bench/RESULTS.md, "Figures from source comments".
-      transmittance_[size_t(i)] = 1.f - microfacet_dielectric_albedo(distr_, mu, eta_, 24);
-      internal[size_t(i)] = microfacet_dielectric_albedo(distr_, mu, 1.f / eta_, 32);
-    }
-    // 2 * integral_0^1 R_int(mu) mu dmu, trapezoidal on the table's nodes.
-    double sum = 0;
-    for (int i = 0; i + 1 < kTableRes; ++i) {
-      double m0 = double(i) / (kTableRes - 1), m1 = double(i + 1) / (kTableRes - 1);
-      sum += 0.5 * (internal[size_t(i)] * m0 + internal[size_t(i + 1)] * m1) * (m1 - m0);
-    }
-    internal_reflectance_ = float(2 * sum);
-    // F D bounded together: the Fresnel factor at the lobe's peak (~0.04 at normal incidence
-    // for eta 1.5), not F <= 1.
-    df_ = std::make_shared<const FresnelWeightedDBound>(distr_, [this](float c) { return fresnel_dielectric(c, eta_); });
-  }
-
-  RGB f(const BSDFContext& ctx, const Vec3& wo, const Vec3& wi) const override {
-    if (wo.z <= 0.f || wi.z <= 0.f) return RGB(0.f);
-    RGB v = base(ctx) * (kInvPi * inv_eta2_ * transmittance(wo.z) * transmittance(wi.z));
-    Vec3 h = normalize(wo + wi);
-    float dg = distr_.D(h) * distr_.G(wo, wi, h);
-    if (dg > 0.f) v += spec_->eval(ctx.uv) * (fresnel_dielectric(dot(wo, h), eta_) * dg / (4.f * wo.z * wi.z));
-    return v;
-  }
-
-  float pdf(const BSDFContext&, const Vec3& wo, const Vec3& wi) const override {
-    if (wo.z <= 0.f || wi.z <= 0.f) return 0.f;
-    float ps = prob_specular(wo.z);
-    Vec3 h = normalize(wo + wi);
-    return ps * distr_.D(h) * distr_.G1(wo, h) / (4.f * wo.z) + (1.f - ps) * cosine_hemisphere_pdf(wi);
-  }
-
-  BSDFSample sample(const BSDFContext& ctx, const Vec3& wo, float u1, Vec2 u2) const override {
-    BSDFSample s;
-    if (wo.z <= 0.f) return s;
-    uint32_t lobe;
-    if (u1 < prob_specular(wo.z)) {
-      s.wi = reflect(wo, distr_.sample_visible(wo, u2));
-      lobe = kLobeGlossy | kLobeReflection;
-    } else {
-      s.wi = square_to_cosine_hemisphere(u2);
-      lobe = kLobeDiffuse | kLobeReflection;
-    }
-    return finish_mixture_sample(*this, ctx, wo, s.wi, lobe);
-  }
-
-  uint32_t lobes() const override { return kLobeGlossy | kLobeDiffuse | kLobeReflection; }
-
-  // At normal incidence: (1 - T(1)) s + T(1) R' (hemispherical mean of T) / eta^2.
-  RGB albedo(const BSDFContext& ctx) const override {
-    float t1 = transmittance(1.f);
-    double mean_t = 0;
-    for (int i = 0; i + 1 < kTableRes; ++i) {
-      double m0 = double(i) / (kTableRes - 1), m1 = double(i + 1) / (kTableRes - 1);
-      mean_t += (transmittance_[size_t(i)] * m0 + transmittance_[size_t(i + 1)] * m1) * (m1 - m0);
-    }
-    return spec_->eval(ctx.uv) * (1.f - t1) + base(ctx) * (t1 * float(mean_t) * inv_eta2_);
-  }
-  // Conservative: the glossy part is bounded with G1(wi) <= 1 and F D <= df_ (the Fresnel
-  // factor at the peak of D, ~0.04 at normal incidence for eta 1.5, instead of F <= 1); the
-  // diffuse part with T(cos_i) cos_i <= 1. Both bounds are added.
-  float max_f_cos(const BSDFContext& ctx, const Vec3& wo) const override {
-    if (wo.z <= 0.f) return 0.f;
-    return glossy_f_cos(ctx, wo, 0.f, 1.f) + diffuse_f(ctx, wo);
-  }
-  // The glossy part with h beyond angle / 2; the diffuse part as above.
-  float max_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const override {
-    if (wo.z <= 0.f) return 0.f;
-    return glossy_f_cos(ctx, wo, 0.5f * angle, 1.f) + diffuse_f(ctx, wo);
-  }
-  // The diffuse part (T(cos_i) <= 1) and the glossy part alone.
-  float max_lambert_part(const BSDFContext& ctx, const Vec3& wo) const override {
-    return wo.z > 0.f ? diffuse_f(ctx, wo) : 0.f;
-  }
-  float max_lobe_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const override {
-    return wo.z > 0.f ? glossy_f_cos(ctx, wo, 0.5f * angle, 1.f) : 0.f;
-  }
-  // The glossy part with h beyond theta_h.
-  float max_lobe_f_cos_half_angle(const BSDFContext& ctx, const Vec3& wo, float theta_h) const override {
-    return wo.z > 0.f ? glossy_f_cos(ctx, wo, theta_h, 1.f) : 0.f;
-  }
-  // The glossy part with h beyond grazing_half_angle and G1(wi) <= max_G1_below(cos_max), the
-  // diffuse part with T(cos_i) <= 1 and cos_i <= cos_max: conservative.
-  float max_f_cos_grazing(const BSDFContext& ctx, const Vec3& wo, float cos_max) const override {
-    if (cos_max >= 1.f) return max_f_cos(ctx, wo);
-    if (wo.z <= 0.f || !(cos_max > 0.f)) return 0.f;
-    return glossy_f_cos(ctx, wo, grazing_half_angle(wo.z, cos_max), distr_.max_G1_below(cos_max)) +
-           diffuse_f(ctx, wo) * cos_max;
-  }
-  // f: G1(wi) / cos_i <= Microfacet::max_G1_over_cos.
-  float max_f(const BSDFContext& ctx, const Vec3& wo) const override {
-    if (wo.z <= 0.f) return 0.f;
-    return glossy_f_cos(ctx, wo, 0.f, distr_.max_G1_over_cos()) + diffuse_f(ctx, wo);
-  }
-  std::string to_string() const override {
-    return fmt::format("RoughPlastic[distribution={}, eta={}, diffuse_reflectance={}, specular_reflectance={}, nonlinear={}]",
-                       distr_.to_string(), eta_, diffuse_->to_string(), spec_->to_string(), nonlinear_);
-  }
-  BSDFRef with_textures_at(const BSDFContext& ctx) const override {
-    if (diffuse_->is_constant() && spec_->is_constant()) return nullptr;
-    auto c = std::make_shared<RoughPlastic>(*this);  // shares the D F table (df_)
-    c->diffuse_ = texture_at(diffuse_, ctx.uv);
-    c->spec_ = texture_at(spec_, ctx.uv);
-    return c;
-  }
-
- private:
-  // The glossy part's f cos_i bound with h beyond theta_h and G1(wi) <= g1_wi.
-  float glossy_f_cos(const BSDFContext& ctx, const Vec3& wo, float theta_h, float g1_wi) const {
-    return spec_->eval(ctx.uv).max_component() * distr_.lobe_f_cos_bound(wo, (*df_)(wo.z, theta_h), g1_wi);
-  }
-  // Upper bound of the diffuse part's f for this wo (T(cos_i) <= 1).
-  float diffuse_f(const BSDFContext& ctx, const Vec3& wo) const {
-    return base(ctx).max_component() * kInvPi * inv_eta2_ * transmittance(wo.z);
-  }
-  float transmittance(float mu) const {
-    float x = std::clamp(mu, 0.f, 1.f) * float(kTableRes - 1);
-    int i = std::min(int(x), kTableRes - 2);
-    float w = x - float(i);
-    return (1.f - w) * transmittance_[size_t(i)] + w * transmittance_[size_t(i + 1)];
-  }
-  float prob_specular(float cos_o) const {
-    float t = transmittance(cos_o);
-    float ps = (1.f - t) * spec_weight_, pd = t * (1.f - spec_weight_);
-    return (ps + pd) > 0.f ? ps / (ps + pd) : 0.f;
-  }
-  RGB base(const BSDFContext& ctx) const {
-    RGB r = diffuse_->eval(ctx.uv);
-    if (nonlinear_) return r / vmax_rgb(RGB(1.f) - r * internal_reflectance_, 1e-4f);
-    return r / (1.f - internal_reflectance_);
-  }
-
-  Microfacet distr_;
-  float eta_, inv_eta2_;
-  TextureRef diffuse_, spec_;
-  bool nonlinear_;
-  float spec_weight_;
-  std::array<float, kTableRes> transmittance_{};
-  float internal_reflectance_ = 0;
-  std::shared_ptr<const FresnelWeightedDBound> df_;  // 8 KB: shared by with_textures_at's copies
-};
-
 }  // namespace
+
+RoughPlastic::RoughPlastic(Microfacet distr, float eta, TextureRef diffuse, TextureRef spec, bool nonlinear)
+    : distr_(distr), eta_(eta), inv_eta2_(1.f / (eta * eta)), diffuse_(std::move(diffuse)), spec_(std::move(spec)),
+      nonlinear_(nonlinear) {
+  float d = diffuse_->mean().average(), s = spec_->mean().average();
+  spec_weight_ = (d + s) > 0.f ? s / (d + s) : 0.5f;
+  // Tables of the coating's transmittance from outside and its internal reflectance.
+  std::array<float, kTableRes> internal;
+  for (int i = 0; i < kTableRes; ++i) {
+    float mu = float(i) / float(kTableRes - 1);
+    // Resolutions keep the quadrature error below ~1e-3 (external, smooth in m) and ~4e-3
+    // (internal, where total internal reflection makes F discontinuous); their build cost
+    // is in bench/RESULTS.md, "Figures from source comments".
+    transmittance_[size_t(i)] = 1.f - microfacet_dielectric_albedo(distr_, mu, eta_, 24);
+    internal[size_t(i)] = microfacet_dielectric_albedo(distr_, mu, 1.f / eta_, 32);
+  }
+  // 2 * integral_0^1 R_int(mu) mu dmu, trapezoidal on the table's nodes.
+  double sum = 0;
+  for (int i = 0; i + 1 < kTableRes; ++i) {
+    double m0 = double(i) / (kTableRes - 1), m1 = double(i + 1) / (kTableRes - 1);
+    sum += 0.5 * (internal[size_t(i)] * m0 + internal[size_t(i + 1)] * m1) * (m1 - m0);
+  }
+  internal_reflectance_ = float(2 * sum);
+  // F D bounded together: the Fresnel factor at the lobe's peak (~0.04 at normal incidence
+  // for eta 1.5), not F <= 1.
+  df_ = std::make_shared<const FresnelWeightedDBound>(distr_, [this](float c) { return fresnel_dielectric(c, eta_); });
+}
+
+RGB RoughPlastic::f(const BSDFContext& ctx, const Vec3& wo, const Vec3& wi) const {
+  if (wo.z <= 0.f || wi.z <= 0.f) return RGB(0.f);
+  RGB v = base(ctx) * (kInvPi * inv_eta2_ * transmittance(wo.z) * transmittance(wi.z));
+  Vec3 h = normalize(wo + wi);
+  float dg = distr_.D(h) * distr_.G(wo, wi, h);
+  if (dg > 0.f) v += spec_->eval(ctx.uv) * (fresnel_dielectric(dot(wo, h), eta_) * dg / (4.f * wo.z * wi.z));
+  return v;
+}
+
+float RoughPlastic::pdf(const BSDFContext&, const Vec3& wo, const Vec3& wi) const {
+  if (wo.z <= 0.f || wi.z <= 0.f) return 0.f;
+  float ps = prob_specular(wo.z);
+  Vec3 h = normalize(wo + wi);
+  return ps * distr_.D(h) * distr_.G1(wo, h) / (4.f * wo.z) + (1.f - ps) * cosine_hemisphere_pdf(wi);
+}
+
+BSDFSample RoughPlastic::sample(const BSDFContext& ctx, const Vec3& wo, float u1, Vec2 u2) const {
+  BSDFSample s;
+  if (wo.z <= 0.f) return s;
+  uint32_t lobe;
+  if (u1 < prob_specular(wo.z)) {
+    s.wi = reflect(wo, distr_.sample_visible(wo, u2));
+    lobe = kLobeGlossy | kLobeReflection;
+  } else {
+    s.wi = square_to_cosine_hemisphere(u2);
+    lobe = kLobeDiffuse | kLobeReflection;
+  }
+  return finish_mixture_sample(*this, ctx, wo, s.wi, lobe);
+}
+
+RGB RoughPlastic::albedo(const BSDFContext& ctx) const {
+  float t1 = transmittance(1.f);
+  double mean_t = 0;
+  for (int i = 0; i + 1 < kTableRes; ++i) {
+    double m0 = double(i) / (kTableRes - 1), m1 = double(i + 1) / (kTableRes - 1);
+    mean_t += (transmittance_[size_t(i)] * m0 + transmittance_[size_t(i + 1)] * m1) * (m1 - m0);
+  }
+  return spec_->eval(ctx.uv) * (1.f - t1) + base(ctx) * (t1 * float(mean_t) * inv_eta2_);
+}
+
+// Conservative: the glossy part is bounded with G1(wi) <= 1 and F D <= df_ (the Fresnel
+// factor at the peak of D, ~0.04 at normal incidence for eta 1.5, instead of F <= 1); the
+// diffuse part with T(cos_i) cos_i <= 1. Both bounds are added.
+float RoughPlastic::max_f_cos(const BSDFContext& ctx, const Vec3& wo) const {
+  if (wo.z <= 0.f) return 0.f;
+  return glossy_f_cos(ctx, wo, 0.f, 1.f) + diffuse_f(ctx, wo);
+}
+
+// The glossy part with h beyond angle / 2; the diffuse part as above.
+float RoughPlastic::max_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const {
+  if (wo.z <= 0.f) return 0.f;
+  return glossy_f_cos(ctx, wo, 0.5f * angle, 1.f) + diffuse_f(ctx, wo);
+}
+
+// The diffuse part (T(cos_i) <= 1) and the glossy part alone.
+float RoughPlastic::max_lambert_part(const BSDFContext& ctx, const Vec3& wo) const {
+  return wo.z > 0.f ? diffuse_f(ctx, wo) : 0.f;
+}
+
+float RoughPlastic::max_lobe_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const {
+  return wo.z > 0.f ? glossy_f_cos(ctx, wo, 0.5f * angle, 1.f) : 0.f;
+}
+
+// The glossy part with h beyond theta_h.
+float RoughPlastic::max_lobe_f_cos_half_angle(const BSDFContext& ctx, const Vec3& wo, float theta_h) const {
+  return wo.z > 0.f ? glossy_f_cos(ctx, wo, theta_h, 1.f) : 0.f;
+}
+
+// The glossy part with h beyond grazing_half_angle and G1(wi) <= max_G1_below(cos_max), the
+// diffuse part with T(cos_i) <= 1 and cos_i <= cos_max: conservative.
+float RoughPlastic::max_f_cos_grazing(const BSDFContext& ctx, const Vec3& wo, float cos_max) const {
+  if (cos_max >= 1.f) return max_f_cos(ctx, wo);
+  if (wo.z <= 0.f || !(cos_max > 0.f)) return 0.f;
+  return glossy_f_cos(ctx, wo, grazing_half_angle(wo.z, cos_max), distr_.max_G1_below(cos_max)) +
+         diffuse_f(ctx, wo) * cos_max;
+}
+
+// f: G1(wi) / cos_i <= Microfacet::max_G1_over_cos.
+float RoughPlastic::max_f(const BSDFContext& ctx, const Vec3& wo) const {
+  if (wo.z <= 0.f) return 0.f;
+  return glossy_f_cos(ctx, wo, 0.f, distr_.max_G1_over_cos()) + diffuse_f(ctx, wo);
+}
+
+std::string RoughPlastic::to_string() const {
+  return fmt::format("RoughPlastic[distribution={}, eta={}, diffuse_reflectance={}, specular_reflectance={}, nonlinear={}]",
+                     distr_.to_string(), eta_, diffuse_->to_string(), spec_->to_string(), nonlinear_);
+}
+
+BSDFRef RoughPlastic::with_textures_at(const BSDFContext& ctx) const {
+  if (diffuse_->is_constant() && spec_->is_constant()) return nullptr;
+  auto c = std::make_shared<RoughPlastic>(*this);  // shares the D F table (df_)
+  c->diffuse_ = texture_at(diffuse_, ctx.uv);
+  c->spec_ = texture_at(spec_, ctx.uv);
+  return c;
+}
+
+void RoughPlastic::accept(BSDFVisitor& visitor) const { visitor.visit(*this); }
+
+float RoughPlastic::glossy_f_cos(const BSDFContext& ctx, const Vec3& wo, float theta_h, float g1_wi) const {
+  return spec_->eval(ctx.uv).max_component() * distr_.lobe_f_cos_bound(wo, (*df_)(wo.z, theta_h), g1_wi);
+}
+
+float RoughPlastic::diffuse_f(const BSDFContext& ctx, const Vec3& wo) const {
+  return base(ctx).max_component() * kInvPi * inv_eta2_ * transmittance(wo.z);
+}
+
+float RoughPlastic::transmittance(float mu) const {
+  float x = std::clamp(mu, 0.f, 1.f) * float(kTableRes - 1);
+  int i = std::min(int(x), kTableRes - 2);
+  float w = x - float(i);
+  return (1.f - w) * transmittance_[size_t(i)] + w * transmittance_[size_t(i + 1)];
+}
+
+float RoughPlastic::prob_specular(float cos_o) const {
+  float t = transmittance(cos_o);
+  float ps = (1.f - t) * spec_weight_, pd = t * (1.f - spec_weight_);
+  return (ps + pd) > 0.f ? ps / (ps + pd) : 0.f;
+}
+
+RGB RoughPlastic::base(const BSDFContext& ctx) const {
+  RGB r = diffuse_->eval(ctx.uv);
+  if (nonlinear_) return r / vmax_rgb(RGB(1.f) - r * internal_reflectance_, 1e-4f);
+  return r / (1.f - internal_reflectance_);
+}
 
 BSDFRef make_rough_plastic(MicrofacetType type, float alpha, float int_ior, float ext_ior, TextureRef diffuse_reflectance,
                            TextureRef specular_reflectance, bool nonlinear) {
