@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "bsdf_test_util.h"
+#include "manylight/evaluate/material_bounds.h"
 #include "chi2.h"
 #include "core/error.h"
 #include "core/sampling.h"
@@ -261,7 +262,7 @@ TEST(BsdfOneSided, BlackBelowAndAcross) {
       ASSERT_TRUE(b->f(ctx, down, up2).is_black()) << name;
       ASSERT_EQ(b->pdf(ctx, down, down2), 0.f) << name;
       ASSERT_FALSE(draw(*b, ctx, down, rng).valid()) << name;
-      ASSERT_EQ(b->max_f_cos(ctx, down), 0.f) << name;
+      ASSERT_EQ(max_f_cos(*b, ctx, down), 0.f) << name;
       // wi below a front-side wo: nothing (reflection only).
       ASSERT_TRUE(b->f(ctx, up, down2).is_black()) << name;
       ASSERT_EQ(b->pdf(ctx, up, down2), 0.f) << name;

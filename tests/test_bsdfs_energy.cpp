@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "bsdf_test_util.h"
+#include "manylight/evaluate/material_bounds.h"
 #include "scene/bsdfs.h"
 
 namespace ml {
@@ -159,7 +160,7 @@ TEST(BsdfBounds, MaxFCosIsAnUpperBound) {
   for (auto& [name, b] : all)
     for (float th : {0.f, 30.f, 60.f, 85.f}) {
       Vec3 wo = dir(th, 15.f);
-      float bound = b->max_f_cos(ctx, wo), seen = 0;
+      float bound = max_f_cos(*b, ctx, wo), seen = 0;
       // Random directions plus the sampler's (which find narrow peaks).
       for (int i = 0; i < 20000; ++i) {
         Vec3 wi = (i & 1) ? random_dir(rng) : draw(*b, ctx, wo, rng).wi;
@@ -187,9 +188,9 @@ TEST(BsdfBounds, OffMirrorBoundHoldsAndIsTighterForGlossyLobes) {
         const float angle = angle_deg * kPi / 180.f;
         Vec3 wo = dir(th, 15.f);
         const Vec3 mirror(-wo.x, -wo.y, wo.z);
-        const float bound = b->max_f_cos_off_mirror(ctx, wo, angle);
+        const float bound = max_f_cos_off_mirror(*b, ctx, wo, angle);
         // The split bound: f |cos| <= A |cos| + B.
-        const float lambert = b->max_lambert_part(ctx, wo), lobe = b->max_lobe_f_cos_off_mirror(ctx, wo, angle);
+        const float lambert = max_lambert_part(*b, ctx, wo), lobe = max_lobe_f_cos_off_mirror(*b, ctx, wo, angle);
         float seen = 0, split_excess = 0;
         auto look = [&](const Vec3& wi) {
           if (!(length_squared(wi) > 0.f) || dot(wi, mirror) > std::cos(angle)) return;
@@ -206,7 +207,7 @@ TEST(BsdfBounds, OffMirrorBoundHoldsAndIsTighterForGlossyLobes) {
         EXPECT_LE(seen, bound * 1.0001f + 1e-7f) << name << " theta_o=" << th << " angle=" << angle_deg;
         EXPECT_LE(split_excess, 0.f) << name << " theta_o=" << th << " angle=" << angle_deg << " (lambert + lobe split)";
         if (lambert > 0.f) ++with_lambert;
-        if (bound < 0.5f * b->max_f_cos(ctx, wo)) ++tighter;
+        if (bound < 0.5f * max_f_cos(*b, ctx, wo)) ++tighter;
       }
   EXPECT_GT(tighter, 20u);  // the microfacet and Phong lobes gain from it
   EXPECT_GT(with_lambert, 60u);  // diffuse, Phong, plastics and principled have a Lambertian part
@@ -225,7 +226,7 @@ TEST(BsdfBounds, HalfAngleLobeBoundHoldsAndFallsForMicrofacetLobes) {
       for (float half_deg : {0.f, 1.f, 3.f, 8.f, 20.f, 40.f}) {
         const float theta_h = half_deg * kPi / 180.f;
         const Vec3 wo = dir(th, 15.f);
-        const float lambert = b->max_lambert_part(ctx, wo), lobe = b->max_lobe_f_cos_half_angle(ctx, wo, theta_h);
+        const float lambert = max_lambert_part(*b, ctx, wo), lobe = max_lobe_f_cos_half_angle(*b, ctx, wo, theta_h);
         float excess = 0;
         auto look = [&](const Vec3& wi) {
           if (!(length_squared(wi) > 0.f) || wi.z * wo.z <= 0.f) return;
@@ -244,7 +245,7 @@ TEST(BsdfBounds, HalfAngleLobeBoundHoldsAndFallsForMicrofacetLobes) {
         }
         EXPECT_LE(excess, 0.f) << name << " theta_o=" << th << " theta_h=" << half_deg;
         // The bound falls with theta_h for the microfacet lobes (the default stays at the peak).
-        if (half_deg == 20.f && lobe < 0.5f * b->max_lobe_f_cos_half_angle(ctx, wo, 0.f)) ++tighter;
+        if (half_deg == 20.f && lobe < 0.5f * max_lobe_f_cos_half_angle(*b, ctx, wo, 0.f)) ++tighter;
       }
   EXPECT_GE(tighter, 30u) << "microfacet lobes fall with the half vector's angle";
 }
@@ -260,11 +261,11 @@ TEST(BsdfBounds, GrazingAndMaxFBoundsHoldAndTightenGlossyLobes) {
   for (auto& [name, b] : all)
     for (float th : {0.f, 30.f, 60.f, 85.f}) {
       const Vec3 wo = dir(th, 15.f);
-      const float fmax = b->max_f(ctx, wo);
+      const float fmax = max_f(*b, ctx, wo);
       EXPECT_TRUE(std::isfinite(fmax)) << name;
       float seen_f = 0;
       for (float cos_max : {0.5f, 0.2f, 0.05f, 0.01f}) {
-        const float bound = b->max_f_cos_grazing(ctx, wo, cos_max);
+        const float bound = max_f_cos_grazing(*b, ctx, wo, cos_max);
         float seen = 0;
         auto look = [&](const Vec3& wi) {
           if (!(length_squared(wi) > 0.f)) return;
@@ -286,7 +287,7 @@ TEST(BsdfBounds, GrazingAndMaxFBoundsHoldAndTightenGlossyLobes) {
             look(Vec3(r * std::cos(phi), r * std::sin(phi), z));
           }
         EXPECT_LE(seen, bound * 1.0001f + 1e-7f) << name << " theta_o=" << th << " cos_max=" << cos_max;
-        if (cos_max == 0.05f && bound < 0.2f * b->max_f_cos(ctx, wo)) ++tighter;
+        if (cos_max == 0.05f && bound < 0.2f * max_f_cos(*b, ctx, wo)) ++tighter;
       }
       EXPECT_LE(seen_f, fmax * 1.0001f) << name << " theta_o=" << th;
     }
@@ -294,13 +295,13 @@ TEST(BsdfBounds, GrazingAndMaxFBoundsHoldAndTightenGlossyLobes) {
   // fifth of its bound or less toward the horizon; the default would never.
   EXPECT_GT(tighter, 30u);
   // The Dirac-only BSDFs have f = 0.
-  EXPECT_EQ(make_conductor(kGoldEta, kGoldK, C(1.f))->max_f(ctx, dir(30, 0)), 0.f);
+  EXPECT_EQ(max_f(*make_conductor(kGoldEta, kGoldK, C(1.f)), ctx, dir(30, 0)), 0.f);
 }
 
 TEST(BsdfBounds, MaxFCosIsExactForDiffuseAndPhong) {
   BSDFContext ctx;
   BSDFRef d = make_diffuse(C(0.3f, 0.8f, 0.5f));
-  EXPECT_NEAR(d->max_f_cos(ctx, dir(50, 0)), 0.8f / kPi, 1e-6f);
+  EXPECT_NEAR(max_f_cos(*d, ctx, dir(50, 0)), 0.8f / kPi, 1e-6f);
   // Phong: a dense search in the plane of incidence (where the maximum lies) meets the bound.
   for (float n : {1.f, 10.f, 100.f})
     for (float th : {0.f, 35.f, 70.f, 88.f}) {
@@ -312,7 +313,7 @@ TEST(BsdfBounds, MaxFCosIsExactForDiffuseAndPhong) {
         Vec3 wi = dir(std::abs(t), t < 0 ? 0.f : 180.f);
         best = std::max(best, p->f(ctx, wo, wi).max_component() * wi.z);
       }
-      float bound = p->max_f_cos(ctx, wo);
+      float bound = max_f_cos(*p, ctx, wo);
       EXPECT_GE(bound, best * 0.99999f) << "n=" << n << " th=" << th;
       EXPECT_NEAR(bound, best, 1e-3f * best) << "n=" << n << " th=" << th;
     }

@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "core/parallel.h"
 #include "core/rng.h"
+#include "manylight/evaluate/material_bounds.h"
 #include "render/stats.h"
 
 namespace ml {
@@ -52,17 +53,17 @@ TreeLight classify_vpl(const Scene& scene, const VPL& v, uint32_t index, float r
         // max over outgoing w of f(w, wi) cos(w) = max_f_cos(wi) when f is reciprocal.
         t.kind = LightTreeKind::Omni;
         const Vec3 wl = Frame::from_normal(n).to_local(wi);
-        t.intensity = v.flux * bsdf.max_f_cos(ctx, wl);
+        t.intensity = v.flux * max_f_cos(bsdf, ctx, wl);
         if (!(bsdf.lobes() & kLobeTransmission)) {
           t.hemisphere = true;
           t.n = wl.z >= 0.f ? n : -n;
         }
         t.has_mirror = true;
         t.mirror = normalize(Frame::from_normal(n).to_world(Vec3(-wl.x, -wl.y, wl.z)));
-        t.lambert = (v.flux * bsdf.max_lambert_part(ctx, wl)).luminance();
-        t.lobe_peak = (v.flux * bsdf.max_lobe_f_cos_off_mirror(ctx, wl, 0.f)).luminance();
+        t.lambert = (v.flux * max_lambert_part(bsdf, ctx, wl)).luminance();
+        t.lobe_peak = (v.flux * max_lobe_f_cos_off_mirror(bsdf, ctx, wl, 0.f)).luminance();
         for (int k = 0; k < kMirrorLevels; ++k)
-          t.lobe_off[size_t(k)] = (v.flux * bsdf.max_lobe_f_cos_off_mirror(ctx, wl, kMirrorAngles[size_t(k)])).luminance();
+          t.lobe_off[size_t(k)] = (v.flux * max_lobe_f_cos_off_mirror(bsdf, ctx, wl, kMirrorAngles[size_t(k)])).luminance();
       }
       break;
     }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <functional>
 
+#include "manylight/evaluate/material_bounds.h"
 #include "manylight/kernel/point_vpl.h"
 #include "manylight/kernel/vsl.h"
 
@@ -93,7 +94,7 @@ ReceiverBounds make_receiver_bounds(const Receiver& r, float g_bound, bool grazi
   rb.lambertian = bsdf.is_lambertian();
   // Lambertian: f itself, the same for every wi on wo's side (what max_f_cos is for it).
   rb.m = rb.lambertian ? bsdf.f(r.ctx, r.wo, Vec3(0.f, 0.f, r.wo.z >= 0.f ? 1.f : -1.f)).max_component()
-                       : bsdf.max_f_cos(r.ctx, r.wo);
+                       : max_f_cos(bsdf, r.ctx, r.wo);
   rb.m = std::max(0.f, rb.m);
   if (!std::isfinite(rb.m)) rb.m = kInfinity;
   rb.reflect_only = !(bsdf.lobes() & kLobeTransmission);
@@ -101,17 +102,17 @@ ReceiverBounds make_receiver_bounds(const Receiver& r, float g_bound, bool grazi
     rb.f_max = rb.m;
   } else if (rb.reflect_only && rb.m > 0.f) {
     for (int k = 0; k < kReceiverMirrorBands; ++k) {
-      const float off = bsdf.max_f_cos_off_mirror(r.ctx, r.wo, kReceiverMirrorAngles[size_t(k)]);
+      const float off = max_f_cos_off_mirror(bsdf, r.ctx, r.wo, kReceiverMirrorAngles[size_t(k)]);
       rb.m_off[size_t(k)] = std::min(rb.m, std::max(0.f, off));
     }
-    rb.lambert = std::max(0.f, bsdf.max_lambert_part(r.ctx, r.wo));
-    rb.lobe_peak = std::max(0.f, bsdf.max_lobe_f_cos_off_mirror(r.ctx, r.wo, 0.f));
+    rb.lambert = std::max(0.f, max_lambert_part(bsdf, r.ctx, r.wo));
+    rb.lobe_peak = std::max(0.f, max_lobe_f_cos_off_mirror(bsdf, r.ctx, r.wo, 0.f));
     for (int k = 0; k < kReceiverMirrorBands; ++k)
       rb.lobe_off[size_t(k)] =
-          std::min(rb.lobe_peak, std::max(0.f, bsdf.max_lobe_f_cos_off_mirror(r.ctx, r.wo, kReceiverMirrorAngles[size_t(k)])));
+          std::min(rb.lobe_peak, std::max(0.f, max_lobe_f_cos_off_mirror(bsdf, r.ctx, r.wo, kReceiverMirrorAngles[size_t(k)])));
     for (int k = 0; k < kReceiverHalfBands; ++k)
       rb.lobe_h[size_t(k)] =
-          std::min(rb.lobe_peak, std::max(0.f, bsdf.max_lobe_f_cos_half_angle(r.ctx, r.wo, half_band_angle(k))));
+          std::min(rb.lobe_peak, std::max(0.f, max_lobe_f_cos_half_angle(bsdf, r.ctx, r.wo, half_band_angle(k))));
     if (!std::isfinite(rb.lambert) || !std::isfinite(rb.lobe_peak)) {
       rb.lambert = 0.f;
       rb.lobe_peak = kInfinity;
@@ -132,10 +133,10 @@ ReceiverBounds make_receiver_bounds(const Receiver& r, float g_bound, bool grazi
       rb.lobe_off.fill(kInfinity);
     }
     if (grazing_bounds) {
-      const float f_max = bsdf.max_f(r.ctx, r.wo);
+      const float f_max = max_f(bsdf, r.ctx, r.wo);
       rb.f_max = std::isfinite(f_max) ? std::max(0.f, f_max) : kInfinity;
       for (int k = 0; k < ReceiverBounds::kGrazingBands; ++k) {
-        const float graze = bsdf.max_f_cos_grazing(r.ctx, r.wo, std::ldexp(1.f, -(k + 1)));
+        const float graze = max_f_cos_grazing(bsdf, r.ctx, r.wo, std::ldexp(1.f, -(k + 1)));
         rb.m_grazing[size_t(k)] = std::min(rb.m, std::max(0.f, graze));
       }
     }
