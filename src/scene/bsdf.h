@@ -4,7 +4,6 @@
 // Conventions follow Mitsuba so that its scenes look the same: reflection-only BSDFs are
 // one-sided (black when wo or wi is below the surface); `twosided` mirrors them.
 #pragma once
-#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -55,50 +54,6 @@ class BSDF {
   // Hemispherical reflectance for a wo near the normal: used as a Russian-roulette survival
   // probability and as a cheap "how bright is this surface" estimate. Need not be exact.
   virtual RGB albedo(const BSDFContext& ctx) const = 0;
-  // Upper bound of f(wo, wi)*cos(wi) over all wi for this wo (Lightcuts' material bound, §6.2).
-  // Must never be below the true value; may be loose for microfacet lobes.
-  virtual float max_f_cos(const BSDFContext& ctx, const Vec3& wo) const = 0;
-  // Upper bound of f(wo, wi)*cos(wi) over the wi at least `angle` radians away from the
-  // mirror direction of wo, (-wo.x, -wo.y, wo.z): how much a glossy lobe can send off its
-  // peak (Lightcuts' bound for glossy VPLs). Default: max_f_cos, which holds for any angle.
-  virtual float max_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const {
-    (void)angle;
-    return max_f_cos(ctx, wo);
-  }
-  // A split of the off-mirror bound into a Lambertian part and a lobe: for every wi,
-  //   f(wo, wi) <= max_lambert_part(wo) + g(wo, wi),  with g(wo, wi) |cos wi| bounded by
-  //   max_lobe_f_cos_off_mirror(wo, angle) for the wi at least `angle` from the mirror.
-  // A glossy VPL's bound toward a receiver is then A cos_y + B (Lightcuts: the Lambertian part
-  // keeps the cosine an oriented light has). Default: no Lambertian part, the whole bound.
-  virtual float max_lambert_part(const BSDFContext& ctx, const Vec3& wo) const {
-    (void)ctx, (void)wo;
-    return 0.f;
-  }
-  virtual float max_lobe_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const {
-    return max_f_cos_off_mirror(ctx, wo, angle);
-  }
-  // Upper bound of the same lobe g(wo, wi) |cos wi| over the wi whose half vector
-  // normalize(wo + wi) is at least theta_h from the normal. Microfacet lobes are a function of
-  // that angle (through D): a receiver that bounds it over a node's directions stays tight where
-  // the angle off the mirror does not (toward grazing wo, a lobe that is 1 degree wide in theta_h
-  // spans tens of degrees off the mirror). Default: the lobe's peak, true for any theta_h.
-  virtual float max_lobe_f_cos_half_angle(const BSDFContext& ctx, const Vec3& wo, float theta_h) const {
-    (void)theta_h;
-    return max_lobe_f_cos_off_mirror(ctx, wo, 0.f);
-  }
-  // Upper bound of f(wo, wi)*|cos(wi)| over the wi with |cos(wi)| <= cos_max: what a lobe
-  // sends toward grazing directions (Lightcuts' bound for nodes nearly in the receiver's
-  // tangent plane, such as lights on the same floor). Default: max_f_cos, true for any cos_max.
-  virtual float max_f_cos_grazing(const BSDFContext& ctx, const Vec3& wo, float cos_max) const {
-    (void)cos_max;
-    return max_f_cos(ctx, wo);
-  }
-  // Upper bound of f(wo, wi) itself over all wi (Lightcuts' clamp bound f_x b when the kernel
-  // bounds G). Default: infinite, no bound known.
-  virtual float max_f(const BSDFContext& ctx, const Vec3& wo) const {
-    (void)ctx, (void)wo;
-    return INFINITY;
-  }
   virtual std::string to_string() const = 0;
   // A copy whose textures are constants, their values at ctx.uv: f, pdf and sample at that uv
   // return bitwise what this BSDF returns, with no texture lookup (a glossy VPL's BSDF is

@@ -7,9 +7,10 @@
 //                a cosine lobe around an emission normal; nodes bound the normals by a cone.
 //   Omni         LightRef point and spot lights, and Surface VPLs on non-Lambertian surfaces
 //                (their lobe f_y cos_y has no cosine we can factor out, so it is bounded as a
-//                whole by max_f_cos). Those on reflect-only BSDFs light only the half-space
-//                their incident side faces: their nodes keep a normal cone too, used to cull
-//                (not to scale) the bound; any point light in a node makes its cone the sphere.
+//                whole by max_f_cos, material_bounds.h). Those on reflect-only BSDFs light
+//                only the half-space their incident side faces: their nodes keep a normal cone
+//                too, used to cull (not to scale) the bound; any point light in a node makes
+//                its cone the sphere.
 //   Directional  Directional VPLs (environment) and LightRef directional lights: a bounding box
 //                of unit directions toward the light instead of a position.
 //
@@ -62,7 +63,8 @@ enum class LightTreeKind : uint8_t { Omni = 0, Oriented = 1, Directional = 2 };
 
 // Glossy VPLs (Omni Surface VPLs) send most of their light near the mirror direction of the
 // incident light; beyond each of these angles from it their lobe is bounded by the smaller
-// BSDF::max_f_cos_off_mirror (lightcut_bounds.h uses the largest angle a receiver is off by).
+// max_f_cos_off_mirror (material_bounds.h; lightcut_bounds.h uses the largest angle a
+// receiver is off by).
 inline constexpr int kMirrorLevels = 8;
 inline constexpr std::array<float, kMirrorLevels> kMirrorAngles = {
     4.f * kPi / 180.f,  8.f * kPi / 180.f,  12.f * kPi / 180.f, 17.f * kPi / 180.f,
@@ -89,9 +91,10 @@ struct TreeLight {
   // non-Lambertian BSDFs (f_y(wo, wi) = 0 when wo and wi are on opposite sides).
   bool hemisphere = false;
   // Omni Surface VPLs: the mirror direction of the incident light (unit, world) and the split
-  // of their intensity bound (BSDF::max_lambert_part, max_lobe_f_cos_off_mirror), as
-  // luminances: toward a direction of emission cosine cos_y at least kMirrorAngles[k] off the
-  // mirror, f_y cos_y <= lambert cos_y + lobe_off[k] (lobe_peak at any angle).
+  // of their intensity bound (max_lambert_part, max_lobe_f_cos_off_mirror in
+  // material_bounds.h), as luminances: toward a direction of emission cosine cos_y at least
+  // kMirrorAngles[k] off the mirror, f_y cos_y <= lambert cos_y + lobe_off[k] (lobe_peak at
+  // any angle).
   bool has_mirror = false;
   Vec3 mirror;
   float lambert = 0.f, lobe_peak = kInfinity;  // unset lobes bound nothing (min with the weight)

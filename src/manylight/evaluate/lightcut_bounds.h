@@ -9,8 +9,9 @@
 //               Lambertian receivers (BSDF::is_lambertian, f = ρ/π on wo's side):
 //               (ρ/π) max(0, max cos) — exact for the box's directions when the normal is
 //               axis-aligned, else conservative (the box is rotated and re-boxed);
-//               any other BSDF: max_f_cos(wo) — conservative (the BSDF's own bound), and 0
-//               when it reflects only and the whole node lies below its hemisphere.
+//               any other BSDF: max_f_cos(wo) — conservative (the material bound,
+//               material_bounds.h), and 0 when it reflects only and the whole node lies
+//               below its hemisphere.
 //               Tighter, all conservative, for reflect-only glossy receivers:
 //               - off the mirror: when every direction toward the node is at least
 //                 kReceiverMirrorAngles[k] (2..64 degrees) off the mirror direction of wo,
@@ -40,12 +41,12 @@
 //   glossy    omni nodes of glossy VPLs seen from at least delta + kMirrorAngles[k]
 //             (light_tree.h; 4..70 degrees) off their mirror axis use, for the largest such k,
 //             the sum of each light's off-mirror intensity at the angle that leaves off its
-//             own mirror direction (BSDF::max_f_cos_off_mirror: microfacet D bounded beyond
-//             half that angle, Phong's lobe at that angle; the peak for lights more than that
-//             off the axis) — conservative; nodes whose receivers are near the axis keep the
-//             peak bound. The lights'
-//             Lambertian parts are kept apart (BSDF::max_lambert_part) and scaled by the
-//             node's emission cosine bound, as an oriented node's: the bound is
+//             own mirror direction (max_f_cos_off_mirror, material_bounds.h: microfacet D
+//             bounded beyond half that angle, Phong's lobe at that angle; the peak for lights
+//             more than that off the axis) — conservative; nodes whose receivers are near the
+//             axis keep the peak bound. The lights' Lambertian parts are kept apart
+//             (max_lambert_part) and scaled by the node's emission cosine bound, as an
+//             oriented node's: the bound is
 //             min(weight, lambert cos_y + lobe), the lobe at that angle or at its peak.
 //             This bounds the sum over the node's lights, not the representative's estimate
 //             (w_C / w_rep times its value), which can exceed it when its lobe is the
@@ -55,7 +56,7 @@
 //             that geometry closes (SceneEnclosure::blocks) are blocked for the receiver:
 //             bound 0 — exact, not a bound of V by 1 (the Sponza atrium's sky below the horizon).
 //   clamp     for oriented nodes, also <= f_max b I_C with f_max >= f_x (ρ/π for Lambertian
-//             receivers, exact; BSDF::max_f for the others, conservative), so that with a
+//             receivers, exact; max_f for the others, conservative), so that with a
 //             kernel that bounds G the bound is finite even inside the box, and Lightcuts
 //             converges to bounded brute force (G_b <= b).
 // Every bound is widened by a few ulps worth of slack so that float rounding in the box, cone
@@ -120,13 +121,13 @@ struct ReceiverBounds {
   // entry infinite: no off-mirror bound).
   Frame mirror_frame;
   std::array<float, kReceiverMirrorBands> m_off = array_filled<kReceiverMirrorBands>(kInfinity);
-  // The same split as glossy VPLs' (BSDF::max_lambert_part, max_lobe_f_cos_off_mirror):
+  // The same split as glossy VPLs' (max_lambert_part, max_lobe_f_cos_off_mirror):
   // f |cos| <= lambert |cos| + lobe, the lobe at its peak (lobe_peak) or at least
   // kReceiverMirrorAngles[k] off the mirror (lobe_off[k]), so that the diffuse part of a glossy
   // receiver keeps its cosine toward the node. Infinite: no split.
   float lambert = 0.f, lobe_peak = kInfinity;
   std::array<float, kReceiverMirrorBands> lobe_off = array_filled<kReceiverMirrorBands>(kInfinity);
-  // The lobe by its half vector's angle (BSDF::max_lobe_f_cos_half_angle): lobe_h[k] where
+  // The lobe by its half vector's angle (max_lobe_f_cos_half_angle): lobe_h[k] where
   // every half vector toward the node is at least θ_k (kReceiverHalfBands) from the normal, from
   // cos θ_h = (cos_o + cos_i) / sqrt(2 + 2 wo·wi) with cos_i at most max cos toward the node
   // and wo·wi at least -max cos to -wo (wo_neg_frame). Infinite: none (no lobe bound is finer
@@ -138,7 +139,7 @@ struct ReceiverBounds {
   // for nodes whose every direction has cos <= 2^-(k+1) (material_bound; infinite: none).
   static constexpr int kGrazingBands = 8;
   std::array<float, kGrazingBands> m_grazing = array_filled<kGrazingBands>(kInfinity);
-  float f_max = kInfinity;  // >= f(wo, wi) for every wi (BSDF::max_f; ρ/π when Lambertian)
+  float f_max = kInfinity;  // >= f(wo, wi) for every wi (max_f; ρ/π when Lambertian)
   bool lambertian = false;
   bool reflect_only = true;
   uint32_t max_vpl_depth = ~0u;

@@ -27,9 +27,6 @@ class Dielectric final : public BSDF {
   // Reflected plus transmitted fraction at normal incidence from outside, without the eta^2
   // radiance scaling (a survival probability should not depend on the side).
   RGB albedo(const BSDFContext& ctx) const override;
-  // Exact for f(), which is zero: both lobes are Dirac deltas.
-  float max_f_cos(const BSDFContext&, const Vec3&) const override { return 0.f; }
-  float max_f(const BSDFContext&, const Vec3&) const override { return 0.f; }  // f is zero: only delta lobes
   std::string to_string() const override;
   void accept(BSDFVisitor& visitor) const override;
 

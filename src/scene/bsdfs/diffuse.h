@@ -2,7 +2,6 @@
 // (Mitsuba's one-sided convention; `twosided` mirrors it). Parameters: reflectance (texture).
 // Made by make_diffuse (scene/bsdfs.h).
 #pragma once
-#include <algorithm>
 #include <string>
 
 #include "scene/bsdf.h"
@@ -20,16 +19,6 @@ class Diffuse final : public BSDF {
   uint32_t lobes() const override { return kLobeDiffuse | kLobeReflection; }
   bool is_lambertian() const override { return true; }
   RGB albedo(const BSDFContext& ctx) const override;
-  // Exact: f cos peaks at wi = n.
-  float max_f_cos(const BSDFContext& ctx, const Vec3& wo) const override {
-    return wo.z > 0.f ? reflectance_->eval(ctx.uv).max_component() * kInvPi : 0.f;
-  }
-  float max_f(const BSDFContext& ctx, const Vec3& wo) const override { return max_f_cos(ctx, wo); }
-  float max_lambert_part(const BSDFContext& ctx, const Vec3& wo) const override { return max_f_cos(ctx, wo); }
-  float max_lobe_f_cos_off_mirror(const BSDFContext&, const Vec3&, float) const override { return 0.f; }
-  float max_f_cos_grazing(const BSDFContext& ctx, const Vec3& wo, float cos_max) const override {
-    return max_f_cos(ctx, wo) * std::clamp(cos_max, 0.f, 1.f);
-  }
   std::string to_string() const override;
   void accept(BSDFVisitor& visitor) const override;
 

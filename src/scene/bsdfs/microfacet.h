@@ -42,7 +42,7 @@ class Microfacet {
   Vec3 sample_visible(const Vec3& wo, Vec2 u) const;
   float pdf_visible(const Vec3& wo, const Vec3& m) const;
 
-  // The largest value D takes over all normals (for max_f_cos bounds).
+  // The largest value D takes over all normals (for Lightcuts' material bounds).
   float max_D() const;
   // The largest value D takes over the normals at least theta_h radians from the z axis: a
   // reflection lobe off its mirror direction by `angle` has a half vector at least angle / 2

@@ -80,18 +80,6 @@ RGB Plastic::albedo(const BSDFContext& ctx) const {
   return spec_->eval(ctx.uv) * f0 + base(ctx) * ((1.f - f0) * out * inv_eta2_);
 }
 
-// f() is the diffuse part only (the Dirac coating is not part of it): exact to the grid, at
-// wi = n for the usual IORs.
-float Plastic::max_f_cos(const BSDFContext& ctx, const Vec3& wo) const { return diffuse_f(ctx, wo) * max_transmit_cos_; }
-// f is the diffuse base only (the coating is a Dirac lobe): all of it is the Lambertian part,
-// whose coefficient must bound f itself.
-float Plastic::max_lambert_part(const BSDFContext& ctx, const Vec3& wo) const { return max_f(ctx, wo); }
-float Plastic::max_lobe_f_cos_off_mirror(const BSDFContext&, const Vec3&, float) const { return 0.f; }
-float Plastic::max_f(const BSDFContext& ctx, const Vec3& wo) const { return diffuse_f(ctx, wo) * max_transmit_; }
-float Plastic::max_f_cos_grazing(const BSDFContext& ctx, const Vec3& wo, float cos_max) const {
-  return std::min(max_f_cos(ctx, wo), max_f(ctx, wo) * std::clamp(cos_max, 0.f, 1.f));
-}
-
 std::string Plastic::to_string() const {
   return fmt::format("Plastic[eta={}, diffuse_reflectance={}, specular_reflectance={}, nonlinear={}]", eta_,
                      diffuse_->to_string(), spec_->to_string(), nonlinear_);
@@ -110,11 +98,6 @@ void Plastic::accept(BSDFVisitor& visitor) const { visitor.visit(*this); }
 float Plastic::prob_specular(float fo) const {
   float ps = fo * spec_weight_, pd = (1.f - fo) * (1.f - spec_weight_);
   return (ps + pd) > 0.f ? ps / (ps + pd) : 0.f;
-}
-
-float Plastic::diffuse_f(const BSDFContext& ctx, const Vec3& wo) const {
-  if (wo.z <= 0.f) return 0.f;
-  return base(ctx).max_component() * kInvPi * inv_eta2_ * (1.f - fresnel_dielectric(wo.z, eta_));
 }
 
 RGB Plastic::base(const BSDFContext& ctx) const {

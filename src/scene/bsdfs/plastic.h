@@ -28,11 +28,6 @@ class Plastic final : public BSDF {
   uint32_t lobes() const override { return kLobeSpecular | kLobeDiffuse | kLobeReflection; }
   // Exact at normal incidence: F0 s + (1 - F0) R' (1 - Fdr_ext) / eta^2.
   RGB albedo(const BSDFContext& ctx) const override;
-  float max_f_cos(const BSDFContext& ctx, const Vec3& wo) const override;
-  float max_lambert_part(const BSDFContext& ctx, const Vec3& wo) const override;
-  float max_lobe_f_cos_off_mirror(const BSDFContext&, const Vec3&, float) const override;
-  float max_f(const BSDFContext& ctx, const Vec3& wo) const override;
-  float max_f_cos_grazing(const BSDFContext& ctx, const Vec3& wo, float cos_max) const override;
   std::string to_string() const override;
   BSDFRef with_textures_at(const BSDFContext& ctx) const override;
   void accept(BSDFVisitor& visitor) const override;
@@ -49,8 +44,6 @@ class Plastic final : public BSDF {
  private:
   // Probability of sampling the coating given the Fresnel reflectance at wo.
   float prob_specular(float fo) const;
-  // f / (1 - F(cos_i)) for this wo.
-  float diffuse_f(const BSDFContext& ctx, const Vec3& wo) const;
 
   float eta_, inv_eta2_;
   TextureRef diffuse_, spec_;

@@ -81,61 +81,6 @@ RGB Principled::albedo(const BSDFContext& ctx) const {
   return metallic_ * base + (1.f - metallic_) * (RGB(f0) + (1.f - f0) * base);
 }
 
-// Conservative. Specular: F = (1 - m) F_dielectric + m (b + (1 - b) w), w the Schlick weight,
-// is at most A(cos) + m b_max with A = (1 - m) F_dielectric + m w falling with cos, so
-// D F <= [D A] + m b_max D: the first bounded jointly (FresnelWeightedDBound), the second with
-// max_D_beyond; G1(wi) <= 1. Diffuse: with F_o fixed, f_d <= 1 - F_o / 2 and f_retro is
-// increasing in F_i and R_r <= 2 roughness, so f_retro <= 2 r (1 + 2 r F_o); cos_i <= 1.
-// The bounds are added.
-float Principled::max_f_cos(const BSDFContext& ctx, const Vec3& wo) const {
-  return wo.z > 0.f ? specular_f_cos(ctx, wo, 0.f, 1.f) + diffuse_f(ctx, wo) : 0.f;
-}
-
-// As max_f_cos with h beyond angle / 2.
-float Principled::max_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const {
-  return wo.z > 0.f ? specular_f_cos(ctx, wo, 0.5f * angle, 1.f) + diffuse_f(ctx, wo) : 0.f;
-}
-
-// The specular lobe with h beyond grazing_half_angle and G1(wi) <= max_G1_below(cos_max); the
-// diffuse bound on f times cos_max: conservative.
-float Principled::max_f_cos_grazing(const BSDFContext& ctx, const Vec3& wo, float cos_max) const {
-  if (cos_max >= 1.f) return max_f_cos(ctx, wo);
-  if (wo.z <= 0.f || !(cos_max > 0.f)) return 0.f;
-  return specular_f_cos(ctx, wo, grazing_half_angle(wo.z, cos_max), distr_.max_G1_below(cos_max)) +
-         diffuse_f(ctx, wo) * cos_max;
-}
-
-// f: G1(wi) / cos_i <= Microfacet::max_G1_over_cos.
-float Principled::max_f(const BSDFContext& ctx, const Vec3& wo) const {
-  return wo.z > 0.f ? specular_f_cos(ctx, wo, 0.f, distr_.max_G1_over_cos()) + diffuse_f(ctx, wo) : 0.f;
-}
-
-// The diffuse part's bound on f and the specular lobe alone.
-float Principled::max_lambert_part(const BSDFContext& ctx, const Vec3& wo) const {
-  return wo.z > 0.f ? diffuse_f(ctx, wo) : 0.f;
-}
-
-float Principled::max_lobe_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const {
-  return wo.z > 0.f ? specular_f_cos(ctx, wo, 0.5f * angle, 1.f) : 0.f;
-}
-
-float Principled::max_lobe_f_cos_half_angle(const BSDFContext& ctx, const Vec3& wo, float theta_h) const {
-  return wo.z > 0.f ? specular_f_cos(ctx, wo, theta_h, 1.f) : 0.f;
-}
-
-float Principled::specular_f_cos(const BSDFContext& ctx, const Vec3& wo, float theta_h, float g1_wi) const {
-  // The joint bound, or F <= (1 - m) + m max(1, b_max) where that is smaller (grazing wo: F -> 1).
-  const float b_max = base_->eval(ctx.uv).max_component(), d = distr_.max_D_beyond(theta_h);
-  const float df = std::min((*da_)(wo.z, theta_h) + metallic_ * b_max * d,
-                            ((1.f - metallic_) + metallic_ * std::max(1.f, b_max)) * d);
-  return distr_.lobe_f_cos_bound(wo, df, g1_wi);
-}
-
-float Principled::diffuse_f(const BSDFContext& ctx, const Vec3& wo) const {
-  const float fo = schlick_weight(wo.z), r2 = 2.f * roughness_;
-  return (1.f - metallic_) * base_->eval(ctx.uv).max_component() * kInvPi * ((1.f - 0.5f * fo) + r2 * (1.f + r2 * fo));
-}
-
 std::string Principled::to_string() const {
   return fmt::format("Principled[base_color={}, metallic={}, roughness={}, specular={} (eta={})]",
                      base_->to_string(), metallic_, roughness_, specular_, eta_);

@@ -37,17 +37,6 @@ class Principled final : public BSDF {
   // Normal incidence, approximately: the metal reflects base_color, the dielectric F0 plus the
   // diffuse base under it.
   RGB albedo(const BSDFContext& ctx) const override;
-  float max_f_cos(const BSDFContext& ctx, const Vec3& wo) const override;
-  float max_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const override;
-  float max_f_cos_grazing(const BSDFContext& ctx, const Vec3& wo, float cos_max) const override;
-  float max_f(const BSDFContext& ctx, const Vec3& wo) const override;
-  float max_lambert_part(const BSDFContext& ctx, const Vec3& wo) const override;
-  float max_lobe_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const override;
-  float max_lobe_f_cos_half_angle(const BSDFContext& ctx, const Vec3& wo, float theta_h) const override;
-  // The specular lobe's f cos_i bound for h at least theta_h from the normal and G1(wi) <= g1_wi.
-  float specular_f_cos(const BSDFContext& ctx, const Vec3& wo, float theta_h, float g1_wi) const;
-  // An upper bound of the diffuse part's f for this wo (over every wi).
-  float diffuse_f(const BSDFContext& ctx, const Vec3& wo) const;
   std::string to_string() const override;
   BSDFRef with_textures_at(const BSDFContext& ctx) const override;
   void accept(BSDFVisitor& visitor) const override;

@@ -41,34 +41,6 @@ BSDFSample RoughConductor::sample(const BSDFContext& ctx, const Vec3& wo, float,
 
 RGB RoughConductor::albedo(const BSDFContext& ctx) const { return spec_->eval(ctx.uv) * fresnel_conductor(1.f, eta_, k_); }
 
-// Conservative: F <= 1 and G1(wi, h) <= 1 and D <= max D, so
-// f cos <= tint * max_D * G1(wo) / (4 cos_o); tight (up to G1(wi)) at normal incidence.
-float RoughConductor::max_f_cos(const BSDFContext& ctx, const Vec3& wo) const {
-  if (wo.z <= 0.f) return 0.f;
-  return spec_->eval(ctx.uv).max_component() * distr_.max_D() * distr_.G1(wo, Vec3(0, 0, 1)) / (4.f * wo.z);
-}
-// The same with D bounded beyond angle / 2 (Microfacet::max_D_beyond).
-float RoughConductor::max_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const {
-  if (wo.z <= 0.f) return 0.f;
-  return spec_->eval(ctx.uv).max_component() * distr_.max_D_beyond(0.5f * angle) * distr_.G1(wo, Vec3(0, 0, 1)) /
-         (4.f * wo.z);
-}
-// The same with D bounded beyond theta_h itself (max_f_cos_off_mirror is this at angle / 2,
-// since a direction `angle` off the mirror has its half vector at least angle / 2 off n).
-float RoughConductor::max_lobe_f_cos_half_angle(const BSDFContext& ctx, const Vec3& wo, float theta_h) const {
-  return max_f_cos_off_mirror(ctx, wo, 2.f * theta_h);
-}
-// F <= 1 and the lobe's bounds (Microfacet::lobe_f_cos_bound): conservative.
-float RoughConductor::max_f_cos_grazing(const BSDFContext& ctx, const Vec3& wo, float cos_max) const {
-  if (cos_max >= 1.f) return max_f_cos(ctx, wo);
-  if (!(cos_max > 0.f)) return 0.f;
-  const float d = distr_.max_D_beyond(grazing_half_angle(wo.z, cos_max));
-  return spec_->eval(ctx.uv).max_component() * distr_.lobe_f_cos_bound(wo, d, distr_.max_G1_below(cos_max));
-}
-float RoughConductor::max_f(const BSDFContext& ctx, const Vec3& wo) const {
-  return spec_->eval(ctx.uv).max_component() * distr_.lobe_f_cos_bound(wo, distr_.max_D(), distr_.max_G1_over_cos());
-}
-
 std::string RoughConductor::to_string() const {
   return fmt::format("RoughConductor[distribution={}, eta=({}, {}, {}), k=({}, {}, {}), specular_reflectance={}]",
                      distr_.to_string(), eta_.r, eta_.g, eta_.b, k_.r, k_.g, k_.b, spec_->to_string());

@@ -25,11 +25,6 @@ class RoughConductor final : public BSDF {
   uint32_t lobes() const override { return kLobeGlossy | kLobeReflection; }
   // Normal-incidence Fresnel times the tint; ignores the (few percent) single-scattering loss.
   RGB albedo(const BSDFContext& ctx) const override;
-  float max_f_cos(const BSDFContext& ctx, const Vec3& wo) const override;
-  float max_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const override;
-  float max_lobe_f_cos_half_angle(const BSDFContext& ctx, const Vec3& wo, float theta_h) const override;
-  float max_f_cos_grazing(const BSDFContext& ctx, const Vec3& wo, float cos_max) const override;
-  float max_f(const BSDFContext& ctx, const Vec3& wo) const override;
   std::string to_string() const override;
   BSDFRef with_textures_at(const BSDFContext& ctx) const override;
   void accept(BSDFVisitor& visitor) const override;

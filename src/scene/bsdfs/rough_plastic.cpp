@@ -89,49 +89,6 @@ RGB RoughPlastic::albedo(const BSDFContext& ctx) const {
   return spec_->eval(ctx.uv) * (1.f - t1) + base(ctx) * (t1 * float(mean_t) * inv_eta2_);
 }
 
-// Conservative: the glossy part is bounded with G1(wi) <= 1 and F D <= df_ (the Fresnel
-// factor at the peak of D, ~0.04 at normal incidence for eta 1.5, instead of F <= 1); the
-// diffuse part with T(cos_i) cos_i <= 1. Both bounds are added.
-float RoughPlastic::max_f_cos(const BSDFContext& ctx, const Vec3& wo) const {
-  if (wo.z <= 0.f) return 0.f;
-  return glossy_f_cos(ctx, wo, 0.f, 1.f) + diffuse_f(ctx, wo);
-}
-
-// The glossy part with h beyond angle / 2; the diffuse part as above.
-float RoughPlastic::max_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const {
-  if (wo.z <= 0.f) return 0.f;
-  return glossy_f_cos(ctx, wo, 0.5f * angle, 1.f) + diffuse_f(ctx, wo);
-}
-
-// The diffuse part (T(cos_i) <= 1) and the glossy part alone.
-float RoughPlastic::max_lambert_part(const BSDFContext& ctx, const Vec3& wo) const {
-  return wo.z > 0.f ? diffuse_f(ctx, wo) : 0.f;
-}
-
-float RoughPlastic::max_lobe_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const {
-  return wo.z > 0.f ? glossy_f_cos(ctx, wo, 0.5f * angle, 1.f) : 0.f;
-}
-
-// The glossy part with h beyond theta_h.
-float RoughPlastic::max_lobe_f_cos_half_angle(const BSDFContext& ctx, const Vec3& wo, float theta_h) const {
-  return wo.z > 0.f ? glossy_f_cos(ctx, wo, theta_h, 1.f) : 0.f;
-}
-
-// The glossy part with h beyond grazing_half_angle and G1(wi) <= max_G1_below(cos_max), the
-// diffuse part with T(cos_i) <= 1 and cos_i <= cos_max: conservative.
-float RoughPlastic::max_f_cos_grazing(const BSDFContext& ctx, const Vec3& wo, float cos_max) const {
-  if (cos_max >= 1.f) return max_f_cos(ctx, wo);
-  if (wo.z <= 0.f || !(cos_max > 0.f)) return 0.f;
-  return glossy_f_cos(ctx, wo, grazing_half_angle(wo.z, cos_max), distr_.max_G1_below(cos_max)) +
-         diffuse_f(ctx, wo) * cos_max;
-}
-
-// f: G1(wi) / cos_i <= Microfacet::max_G1_over_cos.
-float RoughPlastic::max_f(const BSDFContext& ctx, const Vec3& wo) const {
-  if (wo.z <= 0.f) return 0.f;
-  return glossy_f_cos(ctx, wo, 0.f, distr_.max_G1_over_cos()) + diffuse_f(ctx, wo);
-}
-
 std::string RoughPlastic::to_string() const {
   return fmt::format("RoughPlastic[distribution={}, eta={}, diffuse_reflectance={}, specular_reflectance={}, nonlinear={}]",
                      distr_.to_string(), eta_, diffuse_->to_string(), spec_->to_string(), nonlinear_);
@@ -146,14 +103,6 @@ BSDFRef RoughPlastic::with_textures_at(const BSDFContext& ctx) const {
 }
 
 void RoughPlastic::accept(BSDFVisitor& visitor) const { visitor.visit(*this); }
-
-float RoughPlastic::glossy_f_cos(const BSDFContext& ctx, const Vec3& wo, float theta_h, float g1_wi) const {
-  return spec_->eval(ctx.uv).max_component() * distr_.lobe_f_cos_bound(wo, (*df_)(wo.z, theta_h), g1_wi);
-}
-
-float RoughPlastic::diffuse_f(const BSDFContext& ctx, const Vec3& wo) const {
-  return base(ctx).max_component() * kInvPi * inv_eta2_ * transmittance(wo.z);
-}
 
 float RoughPlastic::transmittance(float mu) const {
   float x = std::clamp(mu, 0.f, 1.f) * float(kTableRes - 1);

@@ -33,13 +33,6 @@ class RoughPlastic final : public BSDF {
   uint32_t lobes() const override { return kLobeGlossy | kLobeDiffuse | kLobeReflection; }
   // At normal incidence: (1 - T(1)) s + T(1) R' (hemispherical mean of T) / eta^2.
   RGB albedo(const BSDFContext& ctx) const override;
-  float max_f_cos(const BSDFContext& ctx, const Vec3& wo) const override;
-  float max_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const override;
-  float max_lambert_part(const BSDFContext& ctx, const Vec3& wo) const override;
-  float max_lobe_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const override;
-  float max_lobe_f_cos_half_angle(const BSDFContext& ctx, const Vec3& wo, float theta_h) const override;
-  float max_f_cos_grazing(const BSDFContext& ctx, const Vec3& wo, float cos_max) const override;
-  float max_f(const BSDFContext& ctx, const Vec3& wo) const override;
   std::string to_string() const override;
   BSDFRef with_textures_at(const BSDFContext& ctx) const override;
   void accept(BSDFVisitor& visitor) const override;
@@ -58,10 +51,6 @@ class RoughPlastic final : public BSDF {
  private:
   static constexpr int kTableRes = 64;
 
-  // The glossy part's f cos_i bound with h beyond theta_h and G1(wi) <= g1_wi.
-  float glossy_f_cos(const BSDFContext& ctx, const Vec3& wo, float theta_h, float g1_wi) const;
-  // Upper bound of the diffuse part's f for this wo (T(cos_i) <= 1).
-  float diffuse_f(const BSDFContext& ctx, const Vec3& wo) const;
   float prob_specular(float cos_o) const;
 
   Microfacet distr_;

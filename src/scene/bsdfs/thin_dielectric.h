@@ -24,9 +24,6 @@ class ThinDielectric final : public BSDF {
   BSDFSample sample(const BSDFContext& ctx, const Vec3& wo, float u1, Vec2 u2) const override;
   uint32_t lobes() const override { return kLobeSpecular | kLobeReflection | kLobeTransmission; }
   RGB albedo(const BSDFContext& ctx) const override;
-  // Exact for f(), which is zero: both lobes are Dirac deltas.
-  float max_f_cos(const BSDFContext&, const Vec3&) const override { return 0.f; }
-  float max_f(const BSDFContext&, const Vec3&) const override { return 0.f; }  // f is zero: only delta lobes
   std::string to_string() const override;
   void accept(BSDFVisitor& visitor) const override;
 

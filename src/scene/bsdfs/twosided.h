@@ -22,28 +22,6 @@ class TwoSided final : public BSDF {
   uint32_t lobes() const override { return inner_->lobes(); }
   bool is_lambertian() const override { return inner_->is_lambertian(); }
   RGB albedo(const BSDFContext& ctx) const override { return inner_->albedo(ctx); }
-  // As tight as the nested BSDF's bound.
-  float max_f_cos(const BSDFContext& ctx, const Vec3& wo) const override {
-    return inner_->max_f_cos(ctx, front(wo));
-  }
-  float max_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const override {
-    return inner_->max_f_cos_off_mirror(ctx, front(wo), angle);
-  }
-  float max_lambert_part(const BSDFContext& ctx, const Vec3& wo) const override {
-    return inner_->max_lambert_part(ctx, front(wo));
-  }
-  float max_lobe_f_cos_off_mirror(const BSDFContext& ctx, const Vec3& wo, float angle) const override {
-    return inner_->max_lobe_f_cos_off_mirror(ctx, front(wo), angle);
-  }
-  float max_lobe_f_cos_half_angle(const BSDFContext& ctx, const Vec3& wo, float theta_h) const override {
-    return inner_->max_lobe_f_cos_half_angle(ctx, front(wo), theta_h);
-  }
-  float max_f_cos_grazing(const BSDFContext& ctx, const Vec3& wo, float cos_max) const override {
-    return inner_->max_f_cos_grazing(ctx, front(wo), cos_max);
-  }
-  float max_f(const BSDFContext& ctx, const Vec3& wo) const override {
-    return inner_->max_f(ctx, front(wo));
-  }
   std::string to_string() const override;
   BSDFRef with_textures_at(const BSDFContext& ctx) const override;
   void accept(BSDFVisitor& visitor) const override;
@@ -54,9 +32,6 @@ class TwoSided final : public BSDF {
   static Vec3 flip(const Vec3& w) { return Vec3(w.x, w.y, -w.z); }
 
  private:
-  // wo mirrored onto the front side, where the nested BSDF's bounds are asked.
-  static Vec3 front(const Vec3& wo) { return wo.z < 0.f ? flip(wo) : wo; }
-
   BSDFRef inner_;
 };
 
