@@ -6,6 +6,7 @@
 #include "core/error.h"
 #include "core/parallel.h"
 #include "core/rng.h"
+#include "manylight/generate/primary_samples.h"
 #include <fmt/format.h>
 
 namespace ml {
@@ -22,8 +23,11 @@ struct BlockResult {
 
 bool keep_depth(int vertex, int max_depth) { return max_depth < 0 || vertex + 2 <= max_depth; }
 
-// One light path; fluxes are not yet divided by the number of paths.
-void trace_light_path(const Scene& scene, const RandomWalkOptions& opt, Sampler& sampler, BlockResult& out) {
+}  // namespace
+
+template <class Numbers>
+void trace_light_path(const Scene& scene, const RandomWalkOptions& opt, Numbers& sampler, std::vector<VPL>& vpls,
+                      uint64_t& rays) {
   float pmf = 0.f;
   int l = scene.light_sampler().sample(sampler.next_1d(), &pmf);
   if (l < 0 || pmf <= 0.f) return;
@@ -41,7 +45,7 @@ void trace_light_path(const Scene& scene, const RandomWalkOptions& opt, Sampler&
       v.n_oct = v.ng_oct = encode_octahedral(le.n);
       v.flux = RGB(1.f / (le.pdf_pos * pmf));  // times Le(y, ω) at evaluation: Le A / pmf
       v.set_index_type(uint32_t(l), VPLType::Oriented);
-      out.vpls.push_back(v);
+      vpls.push_back(v);
     } else if (light.kind() == LightKind::Constant || light.kind() == LightKind::Envmap) {
       // A direction drawn by sample_li, whose solid-angle pdf is the marginal density of
       // directions (sample_le's pdf_dir is conditional on its ray origin for some lights):
@@ -52,7 +56,7 @@ void trace_light_path(const Scene& scene, const RandomWalkOptions& opt, Sampler&
         v.n_oct = v.ng_oct = encode_octahedral(-s.wi);  // the direction light travels
         v.flux = s.L / (s.pdf * pmf);
         v.set_index_type(uint32_t(l), VPLType::Directional);
-        out.vpls.push_back(v);
+        vpls.push_back(v);
       }
     }
   }
@@ -63,7 +67,7 @@ void trace_light_path(const Scene& scene, const RandomWalkOptions& opt, Sampler&
   for (int vertex = 1;; ++vertex) {
     if (opt.max_depth >= 0 && vertex + 2 > opt.max_depth) break;  // no VPL deeper can be used
     SurfaceInteraction si;
-    ++out.rays;
+    ++rays;
     if (!scene.intersect(ray, si)) break;
     const BSDF& bsdf = *si.bsdf;
     const Vec3 wi_world = -ray.d;  // toward the previous vertex
@@ -81,7 +85,7 @@ void trace_light_path(const Scene& scene, const RandomWalkOptions& opt, Sampler&
       v.uv = si.uv;
       v.set_index_type(uint32_t(scene.meshes[si.mesh].bsdf), VPLType::Surface);
       v.depth = uint32_t(vertex);
-      out.vpls.push_back(v);
+      vpls.push_back(v);
     }
     // Continue the walk: the BSDF is sampled in importance mode with wo toward the light.
     BSDFContext ctx{si.uv, TransportMode::Importance};
@@ -111,7 +115,10 @@ void trace_light_path(const Scene& scene, const RandomWalkOptions& opt, Sampler&
   }
 }
 
-}  // namespace
+template void trace_light_path<Sampler>(const Scene&, const RandomWalkOptions&, Sampler&, std::vector<VPL>&,
+                                        uint64_t&);
+template void trace_light_path<PrimarySamples>(const Scene&, const RandomWalkOptions&, PrimarySamples&,
+                                               std::vector<VPL>&, uint64_t&);
 
 VPLSet generate_random_walk_vpls(const Scene& scene, const RandomWalkOptions& opt, uint64_t& rays_cast) {
   if (opt.target_vpls == 0) fail("the number of VPLs must be positive");
@@ -134,7 +141,7 @@ VPLSet generate_random_walk_vpls(const Scene& scene, const RandomWalkOptions& op
         for (size_t i = 0; i < kPathsPerBlock; ++i) {
           uint64_t path = (first + b) * kPathsPerBlock + i;
           Sampler sampler(hash_combine(opt.seed, 0x5eed5eedULL), path);
-          trace_light_path(scene, opt, sampler, br);
+          trace_light_path(scene, opt, sampler, br.vpls, br.rays);
           br.path_end.push_back(uint32_t(br.vpls.size()));
         }
       }
@@ -181,7 +188,7 @@ LightPathBatch trace_light_paths(const Scene& scene, const RandomWalkOptions& op
     for (size_t b = b0; b < b1; ++b)
       for (size_t i = b * kPathsPerBlock; i < std::min(count, (b + 1) * kPathsPerBlock); ++i) {
         Sampler sampler(hash_combine(opt.seed, 0x5eed5eedULL), first + i);
-        trace_light_path(scene, opt, sampler, blocks[b]);
+        trace_light_path(scene, opt, sampler, blocks[b].vpls, blocks[b].rays);
         blocks[b].path_end.push_back(uint32_t(blocks[b].vpls.size()));
       }
   });

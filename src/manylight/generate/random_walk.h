@@ -41,6 +41,13 @@ struct LightPathBatch {
   uint64_t rays = 0;
 };
 LightPathBatch trace_light_paths(const Scene& scene, const RandomWalkOptions& opt, uint64_t first, size_t count);
+// One light path of the walk, drawn from `numbers` (next_1d()/next_2d(), consumed in order): the
+// walk's own Sampler, or the primary-sample vector Metropolis mutates (primary_samples.h,
+// §4.2.2). Its VPLs (fluxes per path: Eq. 6 is the caller's) are appended to `vpls`, its
+// closest-hit rays added to `rays`. Instantiated for Sampler and PrimarySamples.
+template <class Numbers>
+void trace_light_path(const Scene& scene, const RandomWalkOptions& opt, Numbers& numbers, std::vector<VPL>& vpls,
+                      uint64_t& rays);
 // The delta lights' LightRef VPLs (exact, added once per set) when direct light is VPLs.
 void append_delta_light_vpls(const Scene& scene, const RandomWalkOptions& opt, VPLSet& set);
 
