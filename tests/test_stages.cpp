@@ -182,6 +182,14 @@ const std::vector<ParamWiring>& wirings() {
   static const std::vector<ParamWiring> w = {
       {"vpls", "60", {}},
       {"rr_depth", "3", {}},
+      {"pilot", "8", {{"generator", "metropolis"}}},  // the name rejection's pilot shares
+      {"pilot_vpls", "2000", {{"generator", "rejection"}}},  // whole batches of 256 paths: above one
+      {"epsilon", "0.5", {{"generator", "rejection"}}},
+      {"chains", "2", {{"generator", "metropolis"}}},
+      {"bootstrap", "64", {{"generator", "metropolis"}}},
+      {"large_step", "1", {{"generator", "metropolis"}}},
+      {"connection", "0", {{"generator", "metropolis"}}},
+      {"floor", "0.5", {{"generator", "metropolis"}}},
       {"clamp", "2", {}},
       {"clamping", "0.2", {}},
       {"clamp_contribution", "0.001", {}},

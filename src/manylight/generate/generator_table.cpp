@@ -1,4 +1,5 @@
 // The generator rows (stages.h). A new generator: its file and one row here.
+#include "manylight/generate/metropolis.h"
 #include "manylight/generate/random_walk.h"
 #include "manylight/generate/rejection.h"
 
@@ -10,6 +11,8 @@ const std::vector<StageRow<VPLGenerator>>& generator_table() {
        &random_walk_params, &create_random_walk_generator},
       {"rejection", "random-walk VPLs kept by their estimated image contribution (Georgiev & Slusallek 2010; §4.2.1, Eq. 7)",
        "", &rejection_params, &create_rejection_generator},
+      {"metropolis", "VPLs from Metropolis chains over light paths, equal image flux (Segovia et al. 2007; §4.2.2)", "",
+       &metropolis_params, &create_metropolis_generator},
   };
   return table;
 }
