@@ -1,5 +1,6 @@
 // The generator rows (stages.h). A new generator: its file and one row here.
 #include "manylight/generate/camera_vpls.h"
+#include "manylight/generate/metropolis.h"
 #include "manylight/generate/random_walk.h"
 #include "manylight/generate/rejection.h"
 
@@ -13,6 +14,8 @@ const std::vector<StageRow<VPLGenerator>>& generator_table() {
        "", &rejection_params, &create_rejection_generator},
       {"camera", "VPLs at camera sub-paths' second vertices, MIS-weighted with light paths (Segovia et al. 2006; §4.2.3)",
        "", &camera_vpl_params, &create_camera_vpl_generator},
+      {"metropolis", "VPLs from Metropolis chains over light paths, equal image flux (Segovia et al. 2007; §4.2.2)", "",
+       &metropolis_params, &create_metropolis_generator},
   };
   return table;
 }
