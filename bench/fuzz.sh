@@ -33,7 +33,7 @@ touch "$work/start"  # crashes are counted from here: older ones in crashes/ are
 run_one() {  # run_one NAME CORPUS
   local name=$1 corpus=$2
   mkdir -p "$build/crashes/$name"
-  "$build/fuzz/fuzz_$name" -max_total_time="$seconds" -print_final_stats=1 -rss_limit_mb=4096 -malloc_limit_mb=1024 -max_len=65536 \
+  "$build/fuzz/fuzz_$name" -max_total_time="$seconds" -print_final_stats=1 -rss_limit_mb=4096 -malloc_limit_mb=1024 -max_len=65536 -timeout=60 \
     -artifact_prefix="$build/crashes/$name/" "$corpus" > "$work/$name.log" 2>&1 || true
 }
 for h in "${harnesses[@]}"; do
@@ -41,15 +41,23 @@ for h in "${harnesses[@]}"; do
   run_one "${h%%:*}" "$work/${h##*:}" &
 done
 wait
-echo "| harness | seconds | runs | coverage (edges) | crashes |"
-echo "|---|---:|---:|---:|---:|"
+echo "| harness | seconds | runs | coverage (edges) | crashes | slow units (time alone) |"
+echo "|---|---:|---:|---:|---:|---|"
 found=0
 for h in "${harnesses[@]}"; do
   name=${h%%:*} log=$work/${h%%:*}.log
   runs=$( (grep -o 'stat::number_of_executed_units: [0-9]*' "$log" || true) | awk '{print $2}' | tail -1)
   cov=$( (grep -o 'cov: [0-9]*' "$log" || true) | tail -1 | awk '{print $2}')
-  crashes=$(find "$build/crashes/$name" -type f -newer "$work/start" | wc -l)
+  # crash-, leak-, oom-, timeout- files are findings; a slow unit (over 10 s) is run again alone:
+  # on a loaded machine most are the load, and its time alone says which.
+  crashes=$(find "$build/crashes/$name" -type f -newer "$work/start" ! -name 'slow-unit-*' | wc -l)
+  slow=""
+  for f in $(find "$build/crashes/$name" -type f -newer "$work/start" -name 'slow-unit-*'); do
+    t0=$(date +%s.%N)
+    "$build/fuzz/fuzz_$name" "$f" > /dev/null 2>&1 || true
+    slow="$slow $(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN{printf "%.2f s", b-a}')"
+  done
   [ "$crashes" = 0 ] || { found=1; grep -m1 -A12 'ERROR\|==ERROR\|deadly signal\|uncaught' "$log" >&2 || true; }
-  echo "| fuzz_$name | $seconds | ${runs:-?} | ${cov:-?} | $crashes |"
+  echo "| fuzz_$name | $seconds | ${runs:-?} | ${cov:-?} | $crashes | ${slow:-none} |"
 done
 exit $found

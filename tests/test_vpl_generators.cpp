@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "core/parallel.h"
+#include <map>
 #include <string>
 
 #include "core/image.h"
@@ -178,4 +179,23 @@ TEST(CameraGenerator, CameraOnlyFirstBounceIsUnbiasedAtMaxDepthThree) {
   // With max_depth 3 only first-bounce VPLs light the image: the MIS weights must sum to one
   // for every pair (y, z), else this is off. (Checks the weights apart from deeper VPLs.)
   expect_unbiased("camera", 300, 8, 6, {{"camera", "200"}, {"max_depth", "3"}});
+}
+
+TEST(GeneratorStatistics, ImageShareAndRateAreReportedAndRankTheGenerators) {
+  // vpl_image_share (per VPL, image radiance per watt of its flux) is what rejection and
+  // Metropolis raise: on the narrow view they must beat the random walk. (Camera VPLs light
+  // the points their sub-paths start from, which in a closed box see most of the box anyway:
+  // there the share cannot tell them apart; bench/RESULTS.md has the Veach Ajar.)
+  const Scene s = narrow_view(16);
+  std::map<std::string, double> share;
+  for (const char* g : {"random-walk", "rejection", "metropolis", "camera"}) {
+    RenderStats st;
+    render_many_light(s, g, 400, 1, 3, st);
+    ASSERT_TRUE(st.values.count("vpl_image_share")) << g;
+    EXPECT_GT(st.values["vpls_per_second"], 0.0) << g;
+    share[g] = st.values["vpl_image_share"];
+  }
+  EXPECT_GT(share["random-walk"], 0.0);
+  for (const char* g : {"rejection", "metropolis"}) EXPECT_GT(share[g], 1.2 * share["random-walk"]) << g;
+  EXPECT_GT(share["camera"], 0.0);
 }

@@ -1,5 +1,7 @@
 #include "integrators/many_light.h"
 
+#include "manylight/generate/pilot.h"
+
 #include <fmt/format.h>
 
 #include "core/error.h"
@@ -184,14 +186,45 @@ void ManyLightIntegrator::compensate_image(const Scene& scene, const ImageGrid& 
   compensation_->compensate_image(scene, grid, vpl_light, *set_, *kernel_, *evaluator_, sample.seed, out, stats);
 }
 
+namespace {
+
+// The mean over up to 256 surface VPLs of the set (evenly spaced) of C_i / Φ_i: C_i the VPL's
+// contribution to the mean pixel at 64 camera receivers (pilot.h), Φ_i its flux (luminance).
+// What a typical VPL of the set gives the image per watt it carries (the sums of C and Φ are
+// the same in expectation for every unbiased generator; where the VPLs are is not).
+double image_share(const Scene& scene, const VPLSet& set, uint64_t seed) {
+  uint64_t rays = 0;
+  const std::vector<PilotReceiver> receivers = trace_pilot_receivers(scene, 64, hash_combine(seed, 0x5ba7eULL), -1, rays);
+  std::vector<size_t> surface;
+  for (size_t i = 0; i < set.size(); ++i)
+    if (set.vpls[i].type() == VPLType::Surface && set.vpls[i].flux.luminance() > 0.f) surface.push_back(i);
+  const size_t step = std::max<size_t>(1, surface.size() / 256);
+  double sum = 0;
+  size_t n = 0;
+  for (size_t k = 0; k < surface.size(); k += step, ++n) {
+    const VPL& v = set.vpls[surface[k]];
+    sum += pilot_contribution(scene, receivers, v, rays) / v.flux.luminance();
+  }
+  return n > 0 ? sum / double(n) : 0.0;
+}
+
+}  // namespace
+
 void ManyLightIntegrator::render_pass(const Scene& scene, const RenderOptions& opt, int pass, int first_sample,
                                       int spp, Film& film, RenderStats& stats, const ProgressFn& progress) {
   Timer t_gen;
   uint64_t rays = 0;
   progress_stage("generating VPLs");
   VPLSet set = generate(scene, opt.seed, pass, rays);
-  stats.add_seconds("vpl_generation", t_gen.seconds());
+  const double gen_seconds = t_gen.seconds();
+  stats.add_seconds("vpl_generation", gen_seconds);
   stats.closest_rays += rays;
+  vpls_generated_ += set.size();
+  generation_seconds_ += gen_seconds;
+  stats.values["vpls_per_second"] = generation_seconds_ > 0 ? double(vpls_generated_) / generation_seconds_ : 0.0;
+  // Where the generator put the light (§4.2), once per render: the mean image radiance per
+  // watt of VPL flux, at a few camera receivers (not counted in the pass's rays or time).
+  if (!stats.values.count("vpl_image_share")) stats.values["vpl_image_share"] = image_share(scene, set, opt.seed);
   stats.values["vpls_per_pass"] = double(set.size());
   stats.values["light_paths_per_pass"] = double(set.light_paths);
   stats.values["vpl_bytes_per_pass"] = double(set.bytes());

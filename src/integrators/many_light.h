@@ -85,6 +85,8 @@ class ManyLightIntegrator final : public Integrator, private ReceiverShading {
   ShadeCounts total_;            // shading figures over all passes so far
   uint64_t pixel_passes_ = 0;    // film pixels times passes rendered
   bool keep_first_pass_ = false;
+  uint64_t vpls_generated_ = 0;    // over all passes so far: the vpls_per_second statistic
+  double generation_seconds_ = 0;
   std::vector<VPL> first_pass_vpls_;
 };
 
