@@ -2,7 +2,6 @@
 // VPL estimator (no bound: the mean over seeds converges to the path tracer's image), also when
 // the pilot sees little (the floor of the target carries the rest), deterministic and
 // thread-count free, with sane statistics, and more of its VPL flux where the camera looks.
-// The scene helpers are those of test_vpl_generators.cpp.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -11,7 +10,7 @@
 #include "core/error.h"
 #include "core/image.h"
 #include "core/parallel.h"
-#include "image_test_util.h"
+#include "generator_test_util.h"
 #include "integrators/many_light.h"
 #include "integrators/path_tracer.h"
 #include "io/loaders.h"
@@ -24,65 +23,11 @@ using namespace ml;
 
 namespace {
 
-using Extra = std::vector<std::pair<std::string, std::string>>;
+using test::Extra;
+using test::narrow_view;
 
-const std::string kBox = std::string(MANYLIGHT_SHARED_DIR) + "/references/cornell-box/scene.xml";
-
-// The Cornell box seen through a narrow field of view: a patch of the back wall and floor,
-// which most light paths miss.
-Scene narrow_view(int size, float fov = 12.f) {
-  Scene s = load_scene(kBox);
-  s.film.width = s.film.height = size;
-  s.camera.fov_deg = fov;
-  s.build();
-  return s;
-}
-
-Image render_many_light(const Scene& s, int vpls, int passes, uint64_t seed, const Extra& extra) {
-  ParamSet p;
-  p.set("generator", "metropolis", "test");
-  p.set("evaluator", "brute-force", "test");
-  p.set("vpls", std::to_string(vpls), "test");
-  p.set("passes", std::to_string(passes), "test");
-  for (const auto& [k, v] : extra) p.set(k, v, "test");
-  ManyLightIntegrator ir(p);
-  RenderOptions opt;
-  opt.spp = ir.total_spp(1, false);
-  opt.seed = seed;
-  RenderStats stats;
-  return render_scene(s, ir, opt, stats).image;
-}
-
-Image render_path(const Scene& s, int spp) {
-  ParamSet p;
-  PathTracer pt(p);
-  RenderOptions opt;
-  opt.spp = spp;
-  opt.seed = 5;
-  RenderStats st;
-  return render_scene(s, pt, opt, st).image;
-}
-
-double mean_luminance(const Image& img) {
-  double m = 0;
-  for (const RGB& c : img.pixels) m += c.luminance();
-  return m / double(img.pixels.size());
-}
-
-// The mean over `seeds` renders against the path tracer: the image mean within 3%, 2x2 block
-// means within 8% (no caustics in the box: with no bound the only error left is noise).
 void expect_unbiased(int vpls, int passes, int seeds, const Extra& extra) {
-  const Scene s = narrow_view(8);
-  const Image ref = render_path(s, 4096);
-  Image sum(8, 8);
-  for (int seed = 0; seed < seeds; ++seed) {
-    Image img = render_many_light(s, vpls, passes, uint64_t(seed) + 1, extra);
-    for (size_t i = 0; i < sum.pixels.size(); ++i) sum.pixels[i] += img.pixels[i] / float(seeds);
-  }
-  EXPECT_NEAR(mean_luminance(sum) / mean_luminance(ref), 1.0, 0.03);
-  const Image a = test::box_downsample(sum, 4), b = test::box_downsample(ref, 4);
-  for (size_t i = 0; i < a.pixels.size(); ++i)
-    EXPECT_NEAR(a.pixels[i].luminance() / b.pixels[i].luminance(), 1.0, 0.08) << "block " << i;
+  test::expect_unbiased("metropolis", vpls, passes, seeds, extra);
 }
 
 MetropolisOptions small_options() {

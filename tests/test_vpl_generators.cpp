@@ -11,7 +11,7 @@
 #include <string>
 
 #include "core/image.h"
-#include "image_test_util.h"
+#include "generator_test_util.h"
 #include "integrators/many_light.h"
 #include "integrators/path_tracer.h"
 #include "io/loaders.h"
@@ -23,74 +23,8 @@
 
 using namespace ml;
 
-namespace {
-
-const std::string kBox = std::string(MANYLIGHT_SHARED_DIR) + "/references/cornell-box/scene.xml";
-
-// The Cornell box seen through a narrow field of view: a patch of the back wall and floor.
-Scene narrow_view(int size, float fov = 12.f) {
-  Scene s = load_scene(kBox);
-  s.film.width = s.film.height = size;
-  s.camera.fov_deg = fov;
-  s.build();
-  return s;
-}
-
-Image render_many_light(const Scene& s, const std::string& generator, int vpls, int passes, uint64_t seed,
-                        RenderStats& stats, const std::vector<std::pair<std::string, std::string>>& extra = {}) {
-  ParamSet p;
-  p.set("generator", generator, "test");
-  p.set("evaluator", "brute-force", "test");
-  p.set("vpls", std::to_string(vpls), "test");
-  p.set("passes", std::to_string(passes), "test");
-  for (const auto& [k, v] : extra) p.set(k, v, "test");
-  ManyLightIntegrator ir(p);
-  RenderOptions opt;
-  opt.spp = ir.total_spp(1, false);
-  opt.seed = seed;
-  return render_scene(s, ir, opt, stats).image;
-}
-
-Image render_path(const Scene& s, int spp, int max_depth = -1) {
-  ParamSet p;
-  p.set("max_depth", std::to_string(max_depth), "test");
-  PathTracer pt(p);
-  RenderOptions opt;
-  opt.spp = spp;
-  opt.seed = 5;
-  RenderStats st;
-  return render_scene(s, pt, opt, st).image;
-}
-
-double mean_luminance(const Image& img) {
-  double m = 0;
-  for (const RGB& c : img.pixels) m += c.luminance();
-  return m / double(img.pixels.size());
-}
-
-// The generator's image over `seeds` independent renders against the path tracer: the image
-// mean within 3% and 2x2 block means within 8% (the Cornell box has no caustics, so with no
-// bound the only error left is noise).
-void expect_unbiased(const std::string& generator, int vpls, int passes, int seeds,
-                     const std::vector<std::pair<std::string, std::string>>& extra = {}) {
-  const Scene s = narrow_view(8);
-  int max_depth = -1;
-  for (const auto& [k, v] : extra)
-    if (k == "max_depth") max_depth = std::stoi(v);
-  const Image ref = render_path(s, 4096, max_depth);
-  Image sum(8, 8);
-  for (int seed = 0; seed < seeds; ++seed) {
-    RenderStats st;
-    Image img = render_many_light(s, generator, vpls, passes, uint64_t(seed) + 1, st, extra);
-    for (size_t i = 0; i < sum.pixels.size(); ++i) sum.pixels[i] += img.pixels[i] / float(seeds);
-  }
-  EXPECT_NEAR(mean_luminance(sum) / mean_luminance(ref), 1.0, 0.03) << generator;
-  const Image a = test::box_downsample(sum, 4), b = test::box_downsample(ref, 4);
-  for (size_t i = 0; i < a.pixels.size(); ++i)
-    EXPECT_NEAR(a.pixels[i].luminance() / b.pixels[i].luminance(), 1.0, 0.08) << generator << " block " << i;
-}
-
-}  // namespace
+using test::expect_unbiased;
+using test::narrow_view;
 
 TEST(PilotReceivers, CoverTheFilmAndSeeTheScene) {
   const Scene s = narrow_view(16);
@@ -190,7 +124,7 @@ TEST(GeneratorStatistics, ImageShareAndRateAreReportedAndRankTheGenerators) {
   std::map<std::string, double> share;
   for (const char* g : {"random-walk", "rejection", "metropolis", "camera"}) {
     RenderStats st;
-    render_many_light(s, g, 400, 1, 3, st);
+    test::render_generator(s, g, 400, 1, 3, st);
     ASSERT_TRUE(st.values.count("vpl_image_share")) << g;
     EXPECT_GT(st.values["vpls_per_second"], 0.0) << g;
     share[g] = st.values["vpl_image_share"];

@@ -64,15 +64,11 @@ VPLSet generate_camera_vpls(const Scene& scene, const CameraVPLOptions& opt, con
   stats = CameraVPLStats{};
   VPLSet set;
   if (scene.lights.empty()) return set;
-  const uint64_t pass_seed = hash_combine(ctx.seed, uint64_t(ctx.pass) + 1);
+  const uint64_t seed = pass_seed(ctx);
   const bool first_bounce = ctx.max_depth < 0 || ctx.max_depth >= 3;  // a VPL at vertex 1: paths of 3 segments
 
   // Light paths, whole, until the target (as the random walk), each first-bounce VPL with its origin.
-  RandomWalkOptions walk;
-  walk.max_depth = ctx.max_depth;
-  walk.direct_as_vpls = ctx.direct_as_vpls;
-  walk.rr_depth = opt.rr_depth;
-  walk.seed = pass_seed;
+  RandomWalkOptions walk = walk_for_pass(ctx, opt.rr_depth);
   std::vector<FirstBounce> bounces;
   uint64_t first = 0;
   for (size_t batch = 1024; set.vpls.size() < opt.light_vpls;) {
@@ -100,7 +96,7 @@ VPLSet generate_camera_vpls(const Scene& scene, const CameraVPLOptions& opt, con
   const int n_camera = pilot_camera_rays(scene, opt.camera_paths);
   stats.camera_rays = uint64_t(n_camera);
   const std::vector<PilotReceiver> x1 =
-      trace_pilot_receivers(scene, opt.camera_paths, hash_combine(pass_seed, 0xca11ULL), ctx.max_depth, rays);
+      trace_pilot_receivers(scene, opt.camera_paths, hash_combine(seed, 0xca11ULL), ctx.max_depth, rays);
   struct Candidate {
     bool valid = false;
     VPL v;
@@ -112,7 +108,7 @@ VPLSet generate_camera_vpls(const Scene& scene, const CameraVPLOptions& opt, con
     for (size_t k = k0; k < k1; ++k) {
       Candidate& c = cand[k];
       const Receiver& r = x1[k].r;
-      Sampler sampler(hash_combine(pass_seed, 0xca12ULL), k);
+      Sampler sampler(hash_combine(seed, 0xca12ULL), k);
       const float u_lobe = sampler.next_1d();
       const BSDFSample bs = r.si.bsdf->sample(r.ctx, r.wo, u_lobe, sampler.next_2d());
       if (!bs.valid() || (bs.lobe & kLobeSpecular)) continue;  // p_C covers the non-delta lobes only

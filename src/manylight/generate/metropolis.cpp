@@ -155,21 +155,18 @@ VPLSet generate_metropolis_vpls(const Scene& scene, const MetropolisOptions& opt
   stats = MetropolisStats{};
   VPLSet set;
   if (scene.lights.empty()) return set;
-  RandomWalkOptions walk;
-  walk.max_depth = ctx.max_depth;
-  walk.direct_as_vpls = ctx.direct_as_vpls;
-  walk.rr_depth = opt.rr_depth;
-  const uint64_t pass_seed = hash_combine(ctx.seed, uint64_t(ctx.pass) + 1);
+  RandomWalkOptions walk = walk_for_pass(ctx, opt.rr_depth);
+  const uint64_t seed = pass_seed(ctx);
 
   Timer t_pilot;
   const std::vector<PilotReceiver> receivers =
-      trace_pilot_receivers(scene, opt.pilot_receivers, hash_combine(pass_seed, 0x91ULL), ctx.max_depth, rays);
+      trace_pilot_receivers(scene, opt.pilot_receivers, hash_combine(seed, 0x91ULL), ctx.max_depth, rays);
   PathEvaluator ev{scene, walk, receivers};
 
   // The scale walk, independent of the bootstrap and the chains, so that f and the number of
   // steps are fixed before b̂ is estimated: k = ΣC/ΣΦ for the floor; VPLs per path under f.
   std::vector<PathState> scale =
-      trace_paths(ev, hash_combine(pass_seed, 0x5ca1eULL), size_t(std::max(64, opt.bootstrap_paths / 4)), rays);
+      trace_paths(ev, hash_combine(seed, 0x5ca1eULL), size_t(std::max(64, opt.bootstrap_paths / 4)), rays);
   double sum_c = 0, sum_phi = 0;
   for (const PathState& s : scale) sum_c += s.contribution_sum(), sum_phi += s.flux_sum();
   ev.floor_k = double(opt.floor) * (sum_c > 0 && sum_phi > 0 ? sum_c / sum_phi : 1.0);  // any k > 0 is unbiased
@@ -181,7 +178,7 @@ VPLSet generate_metropolis_vpls(const Scene& scene, const MetropolisOptions& opt
 
   // The bootstrap: b̂ = mean f under the walk, and the chains' starting states (∝ f).
   const std::vector<PathState> boot =
-      trace_paths(ev, hash_combine(pass_seed, 0xb0075ULL), size_t(opt.bootstrap_paths), rays);
+      trace_paths(ev, hash_combine(seed, 0xb0075ULL), size_t(opt.bootstrap_paths), rays);
   const StartDistribution starts(boot);
   const double b = starts.total() / double(boot.size());
   stats.pilot_seconds = t_pilot.seconds();
@@ -200,7 +197,7 @@ VPLSet generate_metropolis_vpls(const Scene& scene, const MetropolisOptions& opt
   double records_per_step = 1;  // no scale path left light: no trial
   if (sum_f > 0) {
     const StartDistribution trial_starts(scale);
-    Sampler rng(hash_combine(pass_seed, 0x7e1a1ULL), 0);
+    Sampler rng(hash_combine(seed, 0x7e1a1ULL), 0);
     ChainCounts trial;
     double records = 0;
     run_chain(ev, opt, scale[trial_starts.sample(rng.next_1d())], kTrialSteps, rng, trial,
@@ -217,7 +214,7 @@ VPLSet generate_metropolis_vpls(const Scene& scene, const MetropolisOptions& opt
   std::vector<ChainCounts> counts(chains);
   parallel_for(chains, 1, [&](size_t c0, size_t c1) {
     for (size_t c = c0; c < c1; ++c) {
-      Sampler rng(hash_combine(pass_seed, 0xc4a1ULL), c);  // the chain's own stream
+      Sampler rng(hash_combine(seed, 0xc4a1ULL), c);  // the chain's own stream
       const PathState& start = boot[starts.sample(rng.next_1d())];
       // n visits of a state: n VPLs drawn ∝ f_j, each of flux Φ_j b̂ / (f_j M) (the same image
       // flux b̂ / M); a VPL drawn m times is one record of m times that flux.

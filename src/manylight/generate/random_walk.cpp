@@ -204,11 +204,20 @@ LightPathBatch trace_light_paths(const Scene& scene, const RandomWalkOptions& op
   return out;
 }
 
-VPLSet RandomWalkGenerator::generate(const Scene& scene, const GenerateContext& ctx, uint64_t& rays) const {
-  RandomWalkOptions o = o_;
+uint64_t pass_seed(const GenerateContext& ctx) { return hash_combine(ctx.seed, uint64_t(ctx.pass) + 1); }
+
+RandomWalkOptions walk_for_pass(const GenerateContext& ctx, int rr_depth) {
+  RandomWalkOptions o;
   o.max_depth = ctx.max_depth;
   o.direct_as_vpls = ctx.direct_as_vpls;
-  o.seed = hash_combine(ctx.seed, uint64_t(ctx.pass) + 1);
+  o.rr_depth = rr_depth;
+  o.seed = pass_seed(ctx);
+  return o;
+}
+
+VPLSet RandomWalkGenerator::generate(const Scene& scene, const GenerateContext& ctx, uint64_t& rays) const {
+  RandomWalkOptions o = walk_for_pass(ctx, o_.rr_depth);
+  o.target_vpls = o_.target_vpls;
   return generate_random_walk_vpls(scene, o, rays);
 }
 

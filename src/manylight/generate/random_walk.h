@@ -56,6 +56,10 @@ LightPathBatch trace_light_paths(const Scene& scene, const RandomWalkOptions& op
 template <class Numbers>
 void trace_light_path(const Scene& scene, const RandomWalkOptions& opt, Numbers& numbers, std::vector<VPL>& vpls,
                       uint64_t& rays, LightPathOrigin* origin = nullptr);
+// The seed of pass ctx.pass (every generator's streams derive from it), and the walk a
+// generator starts from: the context's max_depth and direct light, this rr_depth, that seed.
+uint64_t pass_seed(const GenerateContext& ctx);
+RandomWalkOptions walk_for_pass(const GenerateContext& ctx, int rr_depth);
 // The delta lights' LightRef VPLs (exact, added once per set) when direct light is VPLs.
 void append_delta_light_vpls(const Scene& scene, const RandomWalkOptions& opt, VPLSet& set);
 

@@ -37,18 +37,15 @@ VPLSet generate_rejection_vpls(const Scene& scene, const RejectionOptions& opt, 
   stats = RejectionStats{};
   VPLSet set;
   if (scene.lights.empty()) return set;
-  RandomWalkOptions walk;
-  walk.max_depth = ctx.max_depth;
-  walk.direct_as_vpls = ctx.direct_as_vpls;
-  walk.rr_depth = opt.rr_depth;
-  const uint64_t pass_seed = hash_combine(ctx.seed, uint64_t(ctx.pass) + 1);
+  RandomWalkOptions walk = walk_for_pass(ctx, opt.rr_depth);
+  const uint64_t seed = pass_seed(ctx);
 
   // The pilot: receivers, and Φ_v from VPLs of an independent walk (per light path, as the
   // candidates' fluxes are before Eq. 6 divides them).
   Timer t_pilot;
   const std::vector<PilotReceiver> receivers =
-      trace_pilot_receivers(scene, opt.pilot_receivers, hash_combine(pass_seed, 0x91ULL), ctx.max_depth, rays);
-  walk.seed = hash_combine(pass_seed, 0x92ULL);
+      trace_pilot_receivers(scene, opt.pilot_receivers, hash_combine(seed, 0x91ULL), ctx.max_depth, rays);
+  walk.seed = hash_combine(seed, 0x92ULL);
   LightPathBatch pilot;
   for (uint64_t first = 0; pilot.vpls.size() < size_t(opt.pilot_vpls) && first < (uint64_t(1) << 20);) {
     const size_t n = std::min(256, opt.pilot_vpls);
@@ -67,7 +64,7 @@ VPLSet generate_rejection_vpls(const Scene& scene, const RejectionOptions& opt, 
 
   // Candidates, path by path, until the target is kept. With no VPL seen by the pilot (Φ_v = 0)
   // every candidate is kept: the random walk.
-  walk.seed = pass_seed;
+  walk.seed = seed;
   uint64_t first = 0;
   size_t batch = std::max<size_t>(256, opt.target_vpls / 4);
   while (set.vpls.size() < opt.target_vpls) {
@@ -75,7 +72,7 @@ VPLSet generate_rejection_vpls(const Scene& scene, const RejectionOptions& opt, 
     rays += b.rays;
     const std::vector<float> phi = contributions(scene, receivers, b.vpls, rays);
     for (size_t path = 0, begin = 0; path < b.path_end.size() && set.vpls.size() < opt.target_vpls; ++path) {
-      Sampler accept(hash_combine(pass_seed, 0xacceULL), first + path);  // its own stream: thread-count free
+      Sampler accept(hash_combine(seed, 0xacceULL), first + path);  // its own stream: thread-count free
       for (size_t i = begin; i < b.path_end[path]; ++i) {
         ++stats.candidates;
         const float p = phi_v > 0 ? std::min(float(double(phi[i]) / phi_v) + opt.epsilon, 1.f) : 1.f;
