@@ -28,7 +28,8 @@ seed "$work/image" exr png pfm jpg hdr tga
 # Small images of each written format, so the image harness is not slowed by large textures.
 "$build/manylight" render --width 8 --height 8 --spp 1 --quiet -o "$work/image/tiny.exr" -o "$work/image/tiny.pfm" \
   -o "$work/image/tiny.png" > /dev/null 2>&1 || true
-harnesses=(mitsuba_xml:xml obj:obj ply:ply image:image)
+# FUZZ_HARNESSES="ply:ply image:image" runs a subset (name:corpus pairs).
+read -r -a harnesses <<< "${FUZZ_HARNESSES:-mitsuba_xml:xml obj:obj ply:ply image:image}"
 touch "$work/start"  # crashes are counted from here: older ones in crashes/ are earlier runs'
 run_one() {  # run_one NAME CORPUS
   local name=$1 corpus=$2

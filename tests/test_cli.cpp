@@ -555,7 +555,8 @@ TEST(Cli, EveryGeneratorRendersEveryScene) {
     scenes.push_back(e.path().string());
   }
   for (const std::string& scene : scenes)
-    for (const char* g : {"rejection -p pilot=16 -p pilot_vpls=16", "camera -p camera=16"}) {
+    for (const char* g : {"rejection -p pilot=16 -p pilot_vpls=16", "camera -p camera=16",
+                          "metropolis -p pilot=16 -p bootstrap=64 -p chains=2"}) {
       fs::path d = temp_dir("generators");
       Result r = run("render " + scene + " --generator " + g + " --evaluator lightcuts --vpls 60 --width 16 --height 12 -q -o " +
                      (d / "o.exr").string());
