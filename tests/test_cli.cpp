@@ -244,6 +244,36 @@ TEST(Cli, StageOptionsReachThePipeline) {
   EXPECT_NE(clash.output.find("kernel 'vsl'"), std::string::npos) << clash.output;
 }
 
+TEST(Cli, TemporariesOfKilledRunsAreRemovedByTheNextRun) {
+  // SIGKILL cannot be caught, so a killed render leaves "<out>.tmp-<host>-<pid>-<random>"; the
+  // next run writing that output removes it once that process is gone. Not the temporaries of
+  // live processes, of other hosts, symlinks, or names of another shape.
+  fs::path d = temp_dir("stale");
+  char host_raw[256] = {};
+  ASSERT_EQ(::gethostname(host_raw, sizeof host_raw - 1), 0);
+  std::string host = host_raw;
+  for (char& c : host)
+    if (c == '-' || c == '/') c = '_';
+  const std::string dead = run_shell("sh -c 'echo $$'").output;  // a process that has exited
+  const std::string dead_pid = dead.substr(0, dead.find('\n')), live_pid = std::to_string(::getpid());
+  const fs::path stale = d / ("out.exr.tmp-" + host + "-" + dead_pid + "-0123456789abcdef");
+  const fs::path live = d / ("out.exr.tmp-" + host + "-" + live_pid + "-0123456789abcdef");
+  const fs::path other_host = d / ("out.exr.tmp-elsewhere-" + dead_pid + "-0123456789abcdef");
+  const fs::path odd = d / "out.exr.tmp-notours";
+  const fs::path link = d / ("out.exr.tmp-" + host + "-" + dead_pid + "-fedcba9876543210");
+  for (const fs::path& f : {stale, live, other_host, odd}) std::ofstream(f) << "partial";
+  std::ofstream(d / "victim.txt") << "precious";
+  fs::create_symlink("victim.txt", link);
+  Result r = run("render --width 8 --height 8 --spp 1 -q -o " + (d / "out.exr").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_FALSE(fs::exists(stale)) << "the killed run's temporary is still there";
+  for (const fs::path& f : {live, other_host, odd}) EXPECT_TRUE(fs::exists(f)) << f;
+  EXPECT_TRUE(fs::is_symlink(link));
+  std::ifstream in(d / "victim.txt");
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(in)), {}), "precious");
+  EXPECT_TRUE(fs::is_regular_file(d / "out.exr"));
+}
+
 TEST(Cli, TemporaryOutputsCannotBeHijacked) {
   // Issue 19: the temporary used to be "<out>.tmp-<pid>-<n>", opened with truncation through
   // symlinks, so a link planted under the next process id's name overwrote its target.
@@ -561,7 +591,9 @@ TEST(Cli, EveryGeneratorRendersEveryScene) {
       Result r = run("render " + scene + " --generator " + g + " --evaluator lightcuts --vpls 60 --width 16 --height 12 -q -o " +
                      (d / "o.exr").string());
       EXPECT_EQ(r.code, 0) << scene << " " << g << "\n" << r.output;
-      if (r.code == 0) EXPECT_TRUE(ml::read_image((d / "o.exr").string()).mean().is_finite()) << scene << " " << g;
+      if (r.code == 0) {
+        EXPECT_TRUE(ml::read_image((d / "o.exr").string()).mean().is_finite()) << scene << " " << g;
+      }
     }
 }
 

@@ -185,6 +185,7 @@ const std::vector<ParamWiring>& wirings() {
       {"pilot", "4", {{"generator", "rejection"}}},
       {"pilot_vpls", "3", {{"generator", "rejection"}}},
       {"epsilon", "0.5", {{"generator", "rejection"}}},
+      {"pilot_clamping", "0", {{"generator", "rejection"}}},
       {"camera", "30", {{"generator", "camera"}}},
       {"chains", "2", {{"generator", "metropolis"}}},
       {"bootstrap", "64", {{"generator", "metropolis"}}},

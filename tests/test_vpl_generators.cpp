@@ -71,7 +71,8 @@ TEST(RejectionGenerator, KeepsVplsTheCameraSeesAndCountsThem) {
 
 TEST(RejectionGenerator, BadParametersAreErrors) {
   for (const auto& [k, v] : std::vector<std::pair<std::string, std::string>>{
-           {"epsilon", "0"}, {"epsilon", "2"}, {"pilot", "0"}, {"pilot_vpls", "-1"}, {"vpls", "0"}}) {
+           {"epsilon", "0"}, {"epsilon", "2"}, {"pilot", "0"}, {"pilot_vpls", "-1"}, {"vpls", "0"},
+           {"pilot_clamping", "-0.1"}, {"pilot_clamping", "nan"}}) {
     ParamSet p;
     p.set("generator", "rejection", "test");
     p.set(k, v, "test");

@@ -1,6 +1,7 @@
 #include "core/atomic_file.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -52,11 +53,55 @@ std::string random_suffix() {
   return fmt::format("{:016x}", rng());
 }
 
+// This host's name with '-' and '/' made '_' (the temporary's name is split at '-').
+std::string host_tag() {
+  char host[256] = {};
+  if (::gethostname(host, sizeof host - 1) != 0 || !host[0]) std::strcpy(host, "localhost");
+  for (char* c = host; *c; ++c)
+    if (*c == '/' || *c == '-') *c = '_';
+  return host;
+}
+
+// "<host>-<pid>": who made a temporary, so that a later run can tell one whose process is gone
+// (killed by SIGKILL, or the machine went down) from one still being written.
+std::string owner_tag() { return fmt::format("{}-{}", host_tag(), ::getpid()); }
+
+// Removes the temporaries of `target` (named "<target>.tmp-<host>-<pid>-<16 hex>") that a
+// process of this host, no longer running, left behind: regular files of this user only, and
+// never through a symlink (lstat and unlink act on the name itself).
+void remove_stale_temporaries(const std::string& target) {
+  namespace fs = std::filesystem;
+  const fs::path t(target);
+  fs::path dir = t.parent_path();
+  if (dir.empty()) dir = ".";
+  const std::string prefix = t.filename().string() + ".tmp-";
+  const std::string host = host_tag();
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    // <host>-<pid>-<16 hex> after the prefix
+    const std::string rest = name.substr(prefix.size());
+    const size_t dash2 = rest.rfind('-');
+    if (dash2 == std::string::npos || rest.size() - dash2 - 1 != 16) continue;
+    const size_t dash1 = rest.rfind('-', dash2 - 1);
+    if (dash1 == std::string::npos || rest.substr(0, dash1) != host) continue;
+    const std::string pid_text = rest.substr(dash1 + 1, dash2 - dash1 - 1);
+    if (pid_text.empty() || pid_text.size() > 9 || pid_text.find_first_not_of("0123456789") != std::string::npos) continue;
+    const pid_t pid = pid_t(std::stol(pid_text));
+    if (pid <= 0 || pid == ::getpid() || ::kill(pid, 0) == 0 || errno != ESRCH) continue;  // alive, or not ours to judge
+    struct stat st {};
+    const std::string path = it->path().string();
+    if (::lstat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode) || st.st_uid != ::geteuid()) continue;
+    ::unlink(path.c_str());
+  }
+}
+
 }  // namespace
 
 AtomicFile::AtomicFile(const std::string& target) : target_(target) {
   for (int attempt = 0; attempt < 16; ++attempt) {
-    temp_ = fmt::format("{}.tmp-{}", target, random_suffix());
+    temp_ = fmt::format("{}.tmp-{}-{}", target, owner_tag(), random_suffix());
     fd_ = ::open(temp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
     if (fd_ >= 0) {
       register_temp(temp_);
@@ -110,6 +155,7 @@ void AtomicFile::check_writable(const std::string& target, const std::string& wh
   if (!fs::is_directory(parent, ec)) fail("{} '{}': '{}' is not a folder", what, target, parent.string());
   if (::access(parent.c_str(), W_OK | X_OK) != 0)
     fail("{} '{}': folder '{}' is not writable ({})", what, target, parent.string(), std::strerror(errno));
+  remove_stale_temporaries(target);
 }
 
 void remove_pending_temporaries() {

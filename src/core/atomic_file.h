@@ -26,7 +26,9 @@ class AtomicFile {
   void commit();
 
   // Refuses, with an error naming `what` and the path, a target that cannot be written: its
-  // folder missing or not a folder or not writable, or the target itself a folder.
+  // folder missing or not a folder or not writable, or the target itself a folder. Removes the
+  // temporaries of this target that a killed process of this host left (SIGKILL cannot be
+  // caught; the temporary's name, "<target>.tmp-<host>-<pid>-<random>", says whose it was).
   static void check_writable(const std::string& target, const std::string& what);
 
  private:

@@ -66,14 +66,14 @@ std::vector<PilotReceiver> trace_pilot_receivers(const Scene& scene, int count, 
 }
 
 float pilot_contribution(const Scene& scene, std::span<const PilotReceiver> receivers, const VPL& vpl,
-                         uint64_t& rays) {
-  static const PointVPLKernel kernel(kInfinity, kInfinity);
+                         uint64_t& rays, float g_bound) {
+  const PointVPLKernel kernel(g_bound, kInfinity);
   double sum = 0;
   for (const PilotReceiver& p : receivers) {
     KernelEval e = kernel.eval(scene, p.r, vpl);
     if (!e.valid()) continue;
     ++rays;
-    if (!scene.occluded(e.shadow)) sum += double(p.weight) * e.unbounded.luminance();
+    if (!scene.occluded(e.shadow)) sum += double(p.weight) * e.value.luminance();
   }
   return float(sum);
 }

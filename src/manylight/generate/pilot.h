@@ -25,10 +25,10 @@ std::vector<PilotReceiver> trace_pilot_receivers(const Scene& scene, int count, 
 // How many camera rays trace_pilot_receivers(scene, count, ...) traces (its grid: about count).
 int pilot_camera_rays(const Scene& scene, int count);
 
-// The VPL's contribution to the image, estimated from the receivers: Σ_k w_k lum(Φ f_y G f_x V)
-// with the point kernel unbounded (Georgiev & Slusallek 2010, §4.2.1: Φ_i). One shadow ray per
-// receiver the VPL reaches; `rays` counts them.
+// The VPL's contribution to the image, estimated from the receivers: Σ_k w_k lum(Φ f_y G_b f_x V)
+// with the point kernel's G bounded by g_bound (default: unbounded) (Georgiev & Slusallek 2010,
+// §4.2.1: Φ_i). One shadow ray per receiver the VPL reaches; `rays` counts them.
 float pilot_contribution(const Scene& scene, std::span<const PilotReceiver> receivers, const VPL& vpl,
-                         uint64_t& rays);
+                         uint64_t& rays, float g_bound = kInfinity);
 
 }  // namespace ml

@@ -18,12 +18,12 @@ namespace {
 
 // Φ_i of each VPL of `vpls` (parallel); `rays` gets the shadow rays.
 std::vector<float> contributions(const Scene& scene, std::span<const PilotReceiver> receivers,
-                                 const std::vector<VPL>& vpls, uint64_t& rays) {
+                                 const std::vector<VPL>& vpls, float g_bound, uint64_t& rays) {
   std::vector<float> phi(vpls.size());
   std::atomic<uint64_t> shadow{0};
   parallel_for(vpls.size(), 64, [&](size_t b, size_t e) {
     uint64_t local = 0;
-    for (size_t i = b; i < e; ++i) phi[i] = pilot_contribution(scene, receivers, vpls[i], local);
+    for (size_t i = b; i < e; ++i) phi[i] = pilot_contribution(scene, receivers, vpls[i], local, g_bound);
     shadow.fetch_add(local, std::memory_order_relaxed);
   });
   rays += shadow.load();
@@ -55,7 +55,9 @@ VPLSet generate_rejection_vpls(const Scene& scene, const RejectionOptions& opt, 
     rays += b.rays;
   }
   if (pilot.vpls.size() > size_t(opt.pilot_vpls)) pilot.vpls.resize(size_t(opt.pilot_vpls));  // an average: any cut
-  const std::vector<float> pilot_phi = contributions(scene, receivers, pilot.vpls, rays);
+  const float dmin = opt.pilot_clamping * scene.bounding_radius();
+  const float g_bound = opt.pilot_clamping > 0.f ? 1.f / (dmin * dmin) : kInfinity;
+  const std::vector<float> pilot_phi = contributions(scene, receivers, pilot.vpls, g_bound, rays);
   double phi_v = 0;
   for (float f : pilot_phi) phi_v += f;
   phi_v = pilot.vpls.empty() ? 0 : phi_v / double(pilot.vpls.size());
@@ -70,7 +72,7 @@ VPLSet generate_rejection_vpls(const Scene& scene, const RejectionOptions& opt, 
   while (set.vpls.size() < opt.target_vpls) {
     LightPathBatch b = trace_light_paths(scene, walk, first, batch);
     rays += b.rays;
-    const std::vector<float> phi = contributions(scene, receivers, b.vpls, rays);
+    const std::vector<float> phi = contributions(scene, receivers, b.vpls, g_bound, rays);
     for (size_t path = 0, begin = 0; path < b.path_end.size() && set.vpls.size() < opt.target_vpls; ++path) {
       Sampler accept(hash_combine(seed, 0xacceULL), first + path);  // its own stream: thread-count free
       for (size_t i = begin; i < b.path_end[path]; ++i) {
@@ -115,8 +117,9 @@ void RejectionGenerator::add_stats(RenderStats& stats) const {
 }
 
 std::string RejectionGenerator::to_string() const {
-  return fmt::format("rejection of unimportant VPLs ({} per pass; {} pilot receivers, {} pilot VPLs, epsilon {})",
-                     o_.target_vpls, o_.pilot_receivers, o_.pilot_vpls, o_.epsilon);
+  return fmt::format(
+      "rejection of unimportant VPLs ({} per pass; {} pilot receivers, {} pilot VPLs, epsilon {}, pilot clamping {})",
+      o_.target_vpls, o_.pilot_receivers, o_.pilot_vpls, o_.epsilon, o_.pilot_clamping);
 }
 
 std::vector<StageParam> rejection_params() {
@@ -125,6 +128,8 @@ std::vector<StageParam> rejection_params() {
           {"pilot", std::to_string(d.pilot_receivers), "camera receivers that estimate each candidate's contribution"},
           {"pilot_vpls", std::to_string(d.pilot_vpls), "random-walk VPLs that estimate the average contribution"},
           {"epsilon", fmt::format("{}", d.epsilon), "added to every acceptance probability (keeps it above 0)"},
+          {"pilot_clamping", fmt::format("{}", d.pilot_clamping),
+           "G in the contribution estimate bounded at 1/(this x scene radius)^2 (0: unbounded)"},
           {"rr_depth", std::to_string(d.rr_depth), "light-path vertex from which Russian roulette applies"}};
 }
 
@@ -139,6 +144,9 @@ std::unique_ptr<VPLGenerator> create_rejection_generator(const ParamSet& p) {
   if (!(o.epsilon > 0.f && o.epsilon <= 1.f))
     fail("{}: parameter 'epsilon' must be in (0, 1] (0 would make the estimator biased), not {}", p.origin("epsilon"),
          o.epsilon);
+  o.pilot_clamping = p.get_float("pilot_clamping", o.pilot_clamping);
+  if (!(o.pilot_clamping >= 0.f && o.pilot_clamping <= 1.f))
+    fail("{}: parameter 'pilot_clamping' must be in [0, 1], not {}", p.origin("pilot_clamping"), o.pilot_clamping);
   o.rr_depth = p.get_int("rr_depth", o.rr_depth);
   if (o.rr_depth < 0) fail("{}: parameter 'rr_depth' = {} must be at least 0", p.origin("rr_depth"), o.rr_depth);
   return std::make_unique<RejectionGenerator>(o);

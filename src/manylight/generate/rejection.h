@@ -7,7 +7,8 @@
 // unbiased VPL estimator whatever the acceptance; only where the VPLs go changes.
 //
 // Parameters (RejectionOptions): vpls (kept VPLs per pass), pilot (camera receivers),
-// pilot_vpls (VPLs that estimate Φ_v), epsilon, rr_depth (as random-walk).
+// pilot_vpls (VPLs that estimate Φ_v), epsilon, pilot_clamping (the bound of G in Φ_i),
+// rr_depth (as random-walk).
 #pragma once
 #include <memory>
 #include <vector>
@@ -23,6 +24,10 @@ struct RejectionOptions {
   int pilot_receivers = 256;
   int pilot_vpls = 256;
   float epsilon = 0.05f;
+  // Φ_i with G bounded at 1/(pilot_clamping x the scene's bounding radius)^2 (0: unbounded): a
+  // VPL next to one pilot receiver would otherwise dominate Φ_v, and every typical VPL would be
+  // kept with about ε and weight 1/ε. Only the acceptance changes: the estimator stays unbiased.
+  float pilot_clamping = 0.1f;
   int rr_depth = 1;
 };
 
