@@ -66,6 +66,21 @@ fs::path temp_dir(const std::string& name) {
 
 std::string shared(const std::string& rel) { return std::string(MANYLIGHT_SHARED_DIR) + "/" + rel; }
 
+// Every scene of ../shared we read: the Mitsuba XMLs, the Cycles reference's box, and every
+// OBJ (as RendersEveryObjSceneTiny picks them).
+std::vector<std::string> every_shared_scene() {
+  std::vector<std::string> scenes;
+  for (const char* rel : {"scenes/sponza-dabrovic/scene.xml", "scenes/veach-ajar/scene.xml",
+                          "scenes/modern-hall/scene.xml", "references/cornell-box/scene.xml"})
+    scenes.push_back(shared(rel));
+  for (auto& e : fs::recursive_directory_iterator(shared("scenes"))) {
+    if (e.path().extension() != ".obj" || e.path().filename() == "water.obj") continue;
+    if (e.path().parent_path().filename() == "models") continue;
+    scenes.push_back(e.path().string());
+  }
+  return scenes;
+}
+
 }  // namespace
 
 TEST(Cli, RendersBuiltInSceneWithStats) {
@@ -549,15 +564,7 @@ TEST(Cli, MitsubaVplIntegratorMapsToInstantRadiosity) {
 TEST(Cli, EveryManyLightMethodRendersEveryScene) {
   // Every many-light method on every scene of ../shared/scenes we read: the Mitsuba XMLs, the
   // Cycles reference's box, and every OBJ (as RendersEveryObjSceneTiny picks them).
-  std::vector<std::string> scenes;
-  for (const char* rel : {"scenes/sponza-dabrovic/scene.xml", "scenes/veach-ajar/scene.xml",
-                          "scenes/modern-hall/scene.xml", "references/cornell-box/scene.xml"})
-    scenes.push_back(shared(rel));
-  for (auto& e : fs::recursive_directory_iterator(shared("scenes"))) {
-    if (e.path().extension() != ".obj" || e.path().filename() == "water.obj") continue;
-    if (e.path().parent_path().filename() == "models") continue;
-    scenes.push_back(e.path().string());
-  }
+  const std::vector<std::string> scenes = every_shared_scene();
   ASSERT_GE(scenes.size(), 14u);
   const char* methods[] = {"ir", "lightcuts", "stochastic-lightcuts", "mrcs", "lightslice", "importance-caching", "mdlc"};
   for (const std::string& scene : scenes)
@@ -575,15 +582,7 @@ TEST(Cli, EveryManyLightMethodRendersEveryScene) {
 TEST(Cli, EveryGeneratorRendersEveryScene) {
   // The §4.2 generators on every Mitsuba scene and OBJ of ../shared/scenes, through Lightcuts
   // (the stage test renders every generator with every evaluator on the Cornell box).
-  std::vector<std::string> scenes;
-  for (const char* rel : {"scenes/sponza-dabrovic/scene.xml", "scenes/veach-ajar/scene.xml",
-                          "scenes/modern-hall/scene.xml", "references/cornell-box/scene.xml"})
-    scenes.push_back(shared(rel));
-  for (auto& e : fs::recursive_directory_iterator(shared("scenes"))) {
-    if (e.path().extension() != ".obj" || e.path().filename() == "water.obj") continue;
-    if (e.path().parent_path().filename() == "models") continue;
-    scenes.push_back(e.path().string());
-  }
+  const std::vector<std::string> scenes = every_shared_scene();
   for (const std::string& scene : scenes)
     for (const char* g : {"rejection -p pilot=16 -p pilot_vpls=16", "camera -p camera=16",
                           "metropolis -p pilot=16 -p bootstrap=64 -p chains=2"}) {
