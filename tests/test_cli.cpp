@@ -623,6 +623,12 @@ TEST(Cli, VplPointsWritesThePointCloudOfTheFirstPass) {
   EXPECT_NE(r.output.find("must end in .ply"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(d / "p.exr"));
   EXPECT_FALSE(fs::exists(d / "p.ply"));
+  // Two outputs under one name are refused before the render.
+  r = run("render --method ir --width 8 --height 8 --vpl-points " + (d / "same.ply").string() + " --stats-json " +
+          (d / "same.ply").string() + " -o " + (d / "p.exr").string());
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.output.find("both name"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(d / "same.ply"));
 }
 
 TEST(Cli, SingularityOptionSelectsTheMethod) {

@@ -290,6 +290,25 @@ TEST_F(ImageIo, PngChunkLengthsAndTgaSizesAreCheckedAgainstTheFile) {
   stbi_write_tga_with_rle = 1;
 }
 
+// Fuzzing found it (an hour of fuzz_image): a scan naming an AC table the file never defines.
+// stb decoded it with the garbage of recycled memory and read out of bounds, only sometimes;
+// now it is refused from the markers, every time, naming the file.
+TEST_F(ImageIo, JpegScanWithAnUndefinedHuffmanTableIsAnError) {
+  const std::string crash = std::string(MANYLIGHT_TEST_DATA_DIR) + "/fuzz/jpeg-undefined-huffman-table.jpg";
+  try {
+    read_image(crash);
+    ADD_FAILURE() << "a JPEG with an undefined Huffman table was decoded";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("Huffman table"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("jpeg-undefined-huffman-table.jpg"), std::string::npos) << e.what();
+  }
+  // Baseline and progressive JPEGs that define their tables still decode (every shared scene's
+  // JPEG textures load in the scene tests).
+  std::vector<unsigned char> flat(16 * 16 * 3, 120);
+  ASSERT_TRUE(stbi_write_jpg(file("ok.jpg").c_str(), 16, 16, 3, flat.data(), 90));
+  EXPECT_NEAR(read_image(file("ok.jpg"), false).at(5, 5).r, 120 / 255.f, 4 / 255.f);
+}
+
 TEST_F(ImageIo, Srgb8BitDecodingIsMitsubaDefault) {
   const unsigned char px[9] = {0, 0, 0, 128, 128, 128, 255, 255, 255};
   ASSERT_TRUE(stbi_write_png(file("s.png").c_str(), 3, 1, 3, px, 9));

@@ -162,6 +162,18 @@ int run_render(const RenderArgs& a) {
   for (const auto& o : outputs) check_image_output(o);
   if (!a.stats_json.empty()) AtomicFile::check_writable(a.stats_json, "--stats-json");
   if (!a.checkpoint.empty()) AtomicFile::check_writable(a.checkpoint, "--checkpoint");
+  {  // Two outputs under one name: the last one written would silently win.
+    std::vector<std::pair<std::string, fs::path>> named;
+    for (const auto& o : outputs) named.emplace_back("-o", o);
+    for (const auto& [flag, f] : {std::pair{"--stats-json", a.stats_json}, std::pair{"--checkpoint", a.checkpoint},
+                                  std::pair{"--vpl-points", a.vpl_points}})
+      if (!f.empty()) named.emplace_back(flag, f);
+    for (size_t i = 0; i < named.size(); ++i)
+      for (size_t j = i + 1; j < named.size(); ++j)
+        if (fs::weakly_canonical(named[i].second) == fs::weakly_canonical(named[j].second))
+          fail("{} and {} both name '{}': give each output its own file", named[i].first, named[j].first,
+               named[j].second.string());
+  }
   if (!a.vpl_points.empty()) {
     if (fs::path(a.vpl_points).extension() != ".ply")
       fail("--vpl-points: '{}' must end in .ply (a PLY point cloud is written)", a.vpl_points);

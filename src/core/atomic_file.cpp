@@ -83,11 +83,15 @@ void remove_stale_temporaries(const std::string& target) {
     // <host>-<pid>-<16 hex> after the prefix
     const std::string rest = name.substr(prefix.size());
     const size_t dash2 = rest.rfind('-');
-    if (dash2 == std::string::npos || rest.size() - dash2 - 1 != 16) continue;
+    if (dash2 == std::string::npos || rest.size() - dash2 - 1 != 16 ||
+        rest.find_first_not_of("0123456789abcdef", dash2 + 1) != std::string::npos)
+      continue;
     const size_t dash1 = rest.rfind('-', dash2 - 1);
     if (dash1 == std::string::npos || rest.substr(0, dash1) != host) continue;
     const std::string pid_text = rest.substr(dash1 + 1, dash2 - dash1 - 1);
-    if (pid_text.empty() || pid_text.size() > 9 || pid_text.find_first_not_of("0123456789") != std::string::npos) continue;
+    if (pid_text.empty() || pid_text.size() > 9 || pid_text[0] == '0' ||
+        pid_text.find_first_not_of("0123456789") != std::string::npos)
+      continue;
     const pid_t pid = pid_t(std::stol(pid_text));
     if (pid <= 0 || pid == ::getpid() || ::kill(pid, 0) == 0 || errno != ESRCH) continue;  // alive, or not ours to judge
     struct stat st {};

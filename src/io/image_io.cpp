@@ -15,6 +15,20 @@
 #define STBI_ONLY_HDR
 #define STBI_ONLY_TGA
 #define STBI_FAILURE_USERMSG
+// Zeroed allocations: stb's JPEG decoder reads the Huffman tables of its decoder state whether or
+// not the file defined them (fuzzing found an out-of-bounds read through garbage tables left in
+// recycled memory; check_jpeg_huffman_tables refuses such files first, and zeroed tables make
+// any other such read deterministic and in bounds: a zero table decodes every code to 0).
+#define STBI_MALLOC(sz) std::calloc(1, sz)
+#define STBI_REALLOC_SIZED(p, oldsz, newsz) ml_stbi_realloc_zeroed(p, oldsz, newsz)
+#define STBI_FREE(p) std::free(p)
+#include <cstdlib>
+#include <cstring>
+static void* ml_stbi_realloc_zeroed(void* p, size_t old_size, size_t new_size) {
+  void* q = std::realloc(p, new_size);
+  if (q && new_size > old_size) std::memset(static_cast<char*>(q) + old_size, 0, new_size - old_size);
+  return q;
+}
 #include <stb_image.h>
 #include <stb_image_write.h>
 
@@ -402,6 +416,57 @@ void check_tga_size(const std::string& path, const std::vector<unsigned char>& b
          path, u16(12), u16(14), needed, b.size());
 }
 
+// A JPEG scan may name Huffman tables the file never defined, and stb then decodes with
+// whatever its tables hold (fuzzing found an out-of-bounds read that way). Every scan's tables
+// must have been defined by an earlier DHT segment: DC and AC for sequential JPEGs; in
+// progressive ones a DC scan needs only DC tables (none when refining) and an AC scan only AC.
+void check_jpeg_huffman_tables(const std::string& path, const std::vector<unsigned char>& b) {
+  bool defined[2][4] = {};
+  bool progressive = false;
+  for (size_t at = 2; at + 4 <= b.size();) {
+    if (b[at] != 0xff) {  // entropy-coded data after a scan: skip to the next marker
+      ++at;
+      continue;
+    }
+    const unsigned char m = b[at + 1];
+    if (m == 0xff) {
+      ++at;  // fill byte
+      continue;
+    }
+    if (m == 0x00 || m == 0x01 || (m >= 0xd0 && m <= 0xd7)) {  // stuffed byte, TEM, restart
+      at += 2;
+      continue;
+    }
+    if (m == 0xd9) return;  // end of image
+    const size_t length = (size_t(b[at + 2]) << 8) | b[at + 3];
+    if (length < 2 || at + 2 + length > b.size()) return;  // truncated: stb reports it
+    const unsigned char* seg = &b[at + 4];
+    const size_t n = length - 2;
+    if (m == 0xc2 || m == 0xc6 || m == 0xca || m == 0xce) progressive = true;
+    if (m == 0xc4) {  // DHT: tables of class (0 DC, 1 AC) and id, each with 16 counts
+      for (size_t j = 0; j + 17 <= n;) {
+        const int tc = seg[j] >> 4, th = seg[j] & 15;
+        size_t count = 0;
+        for (int k = 1; k <= 16; ++k) count += seg[j + size_t(k)];
+        if (tc <= 1 && th <= 3) defined[tc][th] = true;
+        j += 17 + count;
+      }
+    } else if (m == 0xda && n >= 1) {  // SOS: components, then Ss, Se, Ah/Al
+      const size_t components = seg[0];
+      if (n < 1 + 2 * components + 3) return;
+      const unsigned char ss = seg[1 + 2 * components], ah = seg[3 + 2 * components] >> 4;
+      const bool need_dc = !progressive || (ss == 0 && ah == 0), need_ac = !progressive || ss > 0;
+      for (size_t c = 0; c < components; ++c) {
+        const int td = seg[2 + 2 * c] >> 4, ta = seg[2 + 2 * c] & 15;
+        if ((need_dc && (td > 3 || !defined[0][td])) || (need_ac && (ta > 3 || !defined[1][ta])))
+          fail("cannot read image '{}': a JPEG scan uses a Huffman table the file does not define (corrupt file)",
+               path);
+      }
+    }
+    at += 2 + length;
+  }
+}
+
 Image read_stb(const std::string& path, const std::string& ext, bool srgb_8bit) {
   const std::vector<unsigned char> bytes = read_file_bytes(path);
   if (bytes.size() > size_t(INT_MAX)) fail("cannot read image '{}': file too large", path);
@@ -410,6 +475,7 @@ Image read_stb(const std::string& path, const std::string& ext, bool srgb_8bit) 
     fail("cannot read image '{}': not a PNG, JPEG or Radiance HDR file (unrecognised signature)", path);
   if (kind == StbKind::Png) check_png_chunk_lengths(path, bytes);
   if (kind == StbKind::Tga) check_tga_size(path, bytes);
+  if (kind == StbKind::Jpeg) check_jpeg_huffman_tables(path, bytes);
   const auto* data = bytes.data();
   const int len = int(bytes.size());
 

@@ -1,6 +1,7 @@
 #include "manylight/vpl_points.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -18,6 +19,7 @@ struct PlyPoint {
 };
 #pragma pack(pop)
 static_assert(sizeof(PlyPoint) == 41, "the header below describes this layout");
+static_assert(std::endian::native == std::endian::little, "the header says binary_little_endian");
 
 bool has_position(const VPL& v) { return v.type() == VPLType::Surface || v.type() == VPLType::Oriented; }
 
@@ -48,7 +50,7 @@ size_t write_vpl_points(AtomicFile& file, const std::vector<VPL>& vpls) {
     if (!has_position(v)) continue;
     const Vec3 nrm = v.normal();
     const float l = std::log10(std::max(v.flux.luminance(), 1e-30f));
-    const float t = max_log > min_log ? (l - min_log) / (max_log - min_log) : 1.f;
+    const float t = max_log > min_log && std::isfinite(l) ? (l - min_log) / (max_log - min_log) : 1.f;
     points.push_back(PlyPoint{v.p.x, v.p.y, v.p.z, nrm.x, nrm.y, nrm.z, v.flux.r, v.flux.g, v.flux.b,
                               uint8_t(std::lround(255 * t)), uint8_t(std::lround(255 * (1 - std::abs(2 * t - 1)))),
                               uint8_t(std::lround(255 * (1 - t))), uint8_t(std::min<uint32_t>(v.depth, 255)),

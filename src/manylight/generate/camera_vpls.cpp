@@ -130,8 +130,14 @@ VPLSet generate_camera_vpls(const Scene& scene, const CameraVPLOptions& opt, con
       ++c.rays;
       if (scene.occluded(z.spawn_to(ls.p))) continue;
       v.wi_oct = encode_octahedral(ls.wi);
-      // F / p(y): the light arriving at z per unit area there (|cos_z| turns dω into dA).
-      v.flux = ls.L * (std::abs(dot(v.geometric_normal(), ls.wi)) / (ls.pdf * pmf));
+      // F / p(y): the light arriving at z per unit area there (|cos_z| turns dω into dA). The
+      // light paths weigh emission with the cosine at the emitting (shading) normal (sample_le),
+      // sample_li's density has the geometric one: the same integrand for both techniques.
+      const float cos_emit = ls.ns == Vec3(0.f) || ls.n == Vec3(0.f)
+                                 ? 1.f
+                                 : std::max(dot(ls.ns, -ls.wi), 0.f) / std::abs(dot(ls.n, ls.wi));
+      v.flux = ls.L * (cos_emit * std::abs(dot(v.geometric_normal(), ls.wi)) / (ls.pdf * pmf));
+      if (!v.flux.is_finite() || v.flux.is_black()) continue;
       v.uv = z.uv;
       v.set_index_type(uint32_t(scene.meshes[z.mesh].bsdf), VPLType::Surface);
       v.depth = 1;
@@ -218,7 +224,7 @@ std::unique_ptr<VPLGenerator> create_camera_vpl_generator(const ParamSet& p) {
   if (vpls <= 0 || vpls > (1 << 26)) fail("{}: parameter 'vpls' must be in [1, 2^26], not {}", p.origin("vpls"), vpls);
   o.light_vpls = size_t(vpls);
   o.camera_paths = get_count_param(p, "camera", o.camera_paths, 1);
-  if (o.camera_paths > (1 << 20)) fail("{}: parameter 'camera' must be at most 2^20 (its density costs camera^2 rays)", p.origin("camera"));
+  if (o.camera_paths > (1 << 20)) fail("{}: parameter 'camera' must be at most 2^20 (its density costs a shadow ray per camera sub-path for every first-bounce VPL)", p.origin("camera"));
   o.rr_depth = p.get_int("rr_depth", o.rr_depth);
   if (o.rr_depth < 0) fail("{}: parameter 'rr_depth' = {} must be at least 0", p.origin("rr_depth"), o.rr_depth);
   return std::make_unique<CameraVPLGenerator>(o);

@@ -68,7 +68,7 @@ VPLSet generate_rejection_vpls(const Scene& scene, const RejectionOptions& opt, 
   // every candidate is kept: the random walk.
   walk.seed = seed;
   uint64_t first = 0;
-  size_t batch = std::max<size_t>(256, opt.target_vpls / 4);
+  size_t batch = std::clamp<size_t>(opt.target_vpls / 4, 256, size_t(1) << 16);
   while (set.vpls.size() < opt.target_vpls) {
     LightPathBatch b = trace_light_paths(scene, walk, first, batch);
     rays += b.rays;
@@ -93,7 +93,7 @@ VPLSet generate_rejection_vpls(const Scene& scene, const RejectionOptions& opt, 
     // The next batch from the acceptance so far, within a factor of 4 of this one.
     const double rate = stats.candidates > 0 ? double(stats.accepted) / double(first) : 0.0;
     const size_t want = rate > 0 ? size_t(double(opt.target_vpls - std::min(opt.target_vpls, set.vpls.size())) / rate) + 64 : batch * 4;
-    batch = std::clamp<size_t>(want, batch / 4 + 1, batch * 4);
+    batch = std::min<size_t>(std::clamp<size_t>(want, batch / 4 + 1, batch * 4), size_t(1) << 16);  // memory: a batch at a time
   }
   // Eq. 6: every flux over the number of light paths traced (kept or not).
   for (VPL& v : set.vpls) v.flux = v.flux / float(stats.light_paths);
@@ -140,6 +140,9 @@ std::unique_ptr<VPLGenerator> create_rejection_generator(const ParamSet& p) {
   o.target_vpls = size_t(vpls);
   o.pilot_receivers = get_count_param(p, "pilot", o.pilot_receivers, 1);
   o.pilot_vpls = get_count_param(p, "pilot_vpls", o.pilot_vpls, 1);
+  if (o.pilot_receivers > (1 << 20) || o.pilot_vpls > (1 << 20))
+    fail("{}: parameters 'pilot' and 'pilot_vpls' must be at most 2^20 (each candidate costs a shadow ray per pilot receiver)",
+         p.origin(o.pilot_receivers > (1 << 20) ? "pilot" : "pilot_vpls"));
   o.epsilon = p.get_float("epsilon", o.epsilon);
   if (!(o.epsilon > 0.f && o.epsilon <= 1.f))
     fail("{}: parameter 'epsilon' must be in (0, 1] (0 would make the estimator biased), not {}", p.origin("epsilon"),
