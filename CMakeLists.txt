@@ -51,7 +51,6 @@ target_include_directories(manylight_lib PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_include_directories(manylight_lib SYSTEM PRIVATE /usr/include/stb)
 target_link_libraries(manylight_lib PUBLIC embree TBB::tbb OpenEXR::OpenEXR pugixml::pugixml
   tinyobjloader::tinyobjloader fmt::fmt Threads::Threads)
-target_compile_definitions(manylight_lib PUBLIC MANYLIGHT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 add_executable(manylight src/app/main.cpp)
 file(GLOB MANYLIGHT_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/app/*.cpp)
