@@ -17,7 +17,9 @@ Scene load_scene(const std::string& path, const LoadOptions& opts) {
       scene.warnings.add("{}: the define {}={} is ignored (an OBJ scene has no $parameters)", path, name, value);
     return scene;
   }
-  fail("'{}': unsupported scene format '{}' (supported: .xml (Mitsuba 0.6/3), .obj (Wavefront OBJ/MTL))", path,
+  if (ext == ".pbrt") return load_pbrt(path, opts);
+  fail("'{}': unsupported scene format '{}' (supported: .xml (Mitsuba 0.6/3), .obj (Wavefront OBJ/MTL), .pbrt (pbrt-v4))",
+       path,
        ext.empty() ? std::string("no extension") : ext);
 }
 

@@ -12,12 +12,15 @@ struct LoadOptions {
   std::map<std::string, std::string> defines;  // -D name=value, for Mitsuba's $name
 };
 
-// Picks the loader by extension: .xml (Mitsuba 0.6/3), .obj. Does not call Scene::build().
+// Picks the loader by extension: .xml (Mitsuba 0.6/3), .obj, .ply (a bare mesh), .pbrt, .gltf/.glb. Does not call Scene::build().
 Scene load_scene(const std::string& path, const LoadOptions& opts = {});
 Scene load_mitsuba_xml(const std::string& path, const LoadOptions& opts = {});
 // A bare OBJ/MTL: twosided materials from Kd/Ks/Ns/Ke/map_Kd/d, a default camera framing the
 // scene and, when nothing emits, a default light; both are reported as warnings.
 Scene load_obj_scene(const std::string& path);
+// pbrt-v4 scenes (pbrt_*.cpp): the directives, shapes, materials and lights the shared scenes
+// use; what is approximated or ignored is a warning naming the file and line.
+Scene load_pbrt(const std::string& path, const LoadOptions& opts = {});
 // The built-in Cornell box (Bitterli geometry, the reference scene of ../shared/references).
 Scene builtin_cornell_box();
 
