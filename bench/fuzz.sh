@@ -22,6 +22,9 @@ seed() {  # seed DIR EXT...: small files of these extensions from the shared sce
   done
 }
 seed "$work/xml" xml
+seed "$work/pbrt" pbrt
+seed "$work/gltf" gltf glb
+cp tests/data/gltf/cornell-box.gltf tests/data/gltf/cornell-box.glb "$work/gltf/"
 seed "$work/obj" obj
 seed "$work/ply" ply
 seed "$work/image" exr png pfm jpg hdr tga
@@ -29,7 +32,7 @@ seed "$work/image" exr png pfm jpg hdr tga
 "$build/manylight" render --width 8 --height 8 --spp 1 --quiet -o "$work/image/tiny.exr" -o "$work/image/tiny.pfm" \
   -o "$work/image/tiny.png" > /dev/null 2>&1 || true
 # FUZZ_HARNESSES="ply:ply image:image" runs a subset (name:corpus pairs).
-read -r -a harnesses <<< "${FUZZ_HARNESSES:-mitsuba_xml:xml obj:obj ply:ply image:image}"
+read -r -a harnesses <<< "${FUZZ_HARNESSES:-mitsuba_xml:xml obj:obj ply:ply image:image pbrt:pbrt gltf:gltf}"
 touch "$work/start"  # crashes are counted from here: older ones in crashes/ are earlier runs'
 run_one() {  # run_one NAME CORPUS
   local name=$1 corpus=$2

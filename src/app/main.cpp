@@ -3,6 +3,7 @@
 //   manylight render scene.xml -o out.exr --method path --spp 64 ...
 //   manylight compare image.exr reference.exr [--error-image err.png] [--regions regions.exr]
 //   manylight regions scene.xml -o regions.exr [--width W --height H]   corner / glossy masks
+//   manylight convert scene.pbrt -o scene.xml       any scene as Mitsuba XML (+ PLY meshes)
 #include <unistd.h>
 
 #include <cstdio>
@@ -18,7 +19,7 @@ int main(int argc, char** argv) {
   CLI::App app{"manylight: many-light global illumination renderer (instant radiosity, Lightcuts, ...)"};
   app.require_subcommand(0, 1);
   ml::RenderArgs ra;
-  CLI::App* render = app.add_subcommand("render", "render a scene (Mitsuba XML or OBJ; none = built-in Cornell box)");
+  CLI::App* render = app.add_subcommand("render", "render a scene (Mitsuba XML, OBJ, pbrt-v4, glTF; none = built-in Cornell box)");
   ml::add_render_options(*render, ra);
 
   std::string cmp_image, cmp_ref, cmp_err, cmp_regions;
@@ -48,6 +49,13 @@ int main(int argc, char** argv) {
   info->add_option("scene", info_scene, "scene file")->required();
   info->add_option("-D,--define", info_defines, "name=value for the scene's $name parameters");
 
+  std::string conv_scene, conv_out;
+  std::vector<std::string> conv_defines;
+  CLI::App* convert = app.add_subcommand("convert", "write a scene (any format) as Mitsuba XML, meshes as PLY beside it");
+  convert->add_option("scene", conv_scene, "scene file (.xml, .obj, .pbrt, .gltf, .glb)")->required();
+  convert->add_option("-o,--output", conv_out, "output .xml (meshes and images go to <name>-files/)")->required();
+  convert->add_option("-D,--define", conv_defines, "name=value for the scene's $name parameters");
+
   CLI::App* methods = app.add_subcommand("methods", "list the rendering methods");
 
   try {
@@ -59,6 +67,7 @@ int main(int argc, char** argv) {
     if (*compare) return ml::run_compare(cmp_image, cmp_ref, cmp_err, cmp_regions);
     if (*regions) return ml::run_regions(reg_scene, reg_defines, reg_w, reg_h, reg_radius, reg_out);
     if (*info) return ml::run_info(info_scene, info_defines);
+    if (*convert) return ml::run_convert(conv_scene, conv_defines, conv_out);
     if (*methods) return ml::run_methods();
     // No subcommand: render the built-in scene with defaults.
     return ml::run_render(ra);

@@ -18,6 +18,7 @@
 #include "core/parallel.h"
 #include "integrators/many_light.h"
 #include "io/loaders.h"
+#include "io/mitsuba_xml_writer.h"
 #include "manylight/stages.h"
 #include "manylight/vpl_points.h"
 #include "render/checkpoint.h"
@@ -308,6 +309,20 @@ int run_info(const std::string& path, const std::vector<std::string>& defines) {
   scene.build();
   for (const auto& w : scene.warnings.list()) std::printf("warning: %s\n", w.c_str());
   std::printf("%s", scene.to_string().c_str());
+  return 0;
+}
+
+int run_convert(const std::string& path, const std::vector<std::string>& defines, const std::string& output) {
+  Timer t;
+  Scene scene = load(path, defines);
+  double load_s = t.seconds();
+  // As the renderer sees it: build() checks the meshes and drops degenerate triangles, so the
+  // written scene is the one that renders.
+  scene.build();
+  write_mitsuba_xml(scene, output, scene.warnings);
+  for (const auto& w : scene.warnings.list()) std::fprintf(stderr, "manylight: warning: %s\n", w.c_str());
+  std::printf("convert: %s -> %s (%zu meshes, %zu triangles, %zu bsdfs, %zu lights; loaded in %.2f s)\n", path.c_str(),
+              output.c_str(), scene.meshes.size(), scene.triangle_count(), scene.bsdfs.size(), scene.lights.size(), load_s);
   return 0;
 }
 

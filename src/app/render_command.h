@@ -33,6 +33,8 @@ struct RenderArgs {
 void add_render_options(CLI::App& app, RenderArgs& args);
 int run_render(const RenderArgs& args);
 int run_info(const std::string& scene, const std::vector<std::string>& defines);
+// Loads any scene (by extension) and writes it as Mitsuba XML, meshes and images beside it.
+int run_convert(const std::string& scene, const std::vector<std::string>& defines, const std::string& output);
 int run_methods();
 // `manylight regions`: writes the corner / glossy / covered masks of render/regions.h for the
 // scene's film (width, height > 0 override it) to `output` (EXR), and prints their pixel counts.

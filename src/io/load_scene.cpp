@@ -18,7 +18,9 @@ Scene load_scene(const std::string& path, const LoadOptions& opts) {
     return scene;
   }
   if (ext == ".pbrt") return load_pbrt(path, opts);
-  fail("'{}': unsupported scene format '{}' (supported: .xml (Mitsuba 0.6/3), .obj (Wavefront OBJ/MTL), .pbrt (pbrt-v4))",
+  if (ext == ".gltf" || ext == ".glb") return load_gltf(path, opts);
+  fail("'{}': unsupported scene format '{}' (supported: .xml (Mitsuba 0.6/3), .obj (Wavefront OBJ/MTL), .pbrt "
+       "(pbrt-v4), .gltf/.glb (glTF 2.0))",
        path,
        ext.empty() ? std::string("no extension") : ext);
 }

@@ -21,6 +21,10 @@ Scene load_obj_scene(const std::string& path);
 // pbrt-v4 scenes (pbrt_*.cpp): the directives, shapes, materials and lights the shared scenes
 // use; what is approximated or ignored is a warning naming the file and line.
 Scene load_pbrt(const std::string& path, const LoadOptions& opts = {});
+// glTF 2.0 (.gltf with external or data-URI buffers, .glb), by Debian's tinygltf: meshes, the
+// node hierarchy, metallic-roughness materials as `principled`, emissive materials as area
+// lights, KHR_lights_punctual, the first perspective camera (gltf_scene.cpp).
+Scene load_gltf(const std::string& path, const LoadOptions& opts = {});
 // The built-in Cornell box (Bitterli geometry, the reference scene of ../shared/references).
 Scene builtin_cornell_box();
 

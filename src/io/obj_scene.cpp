@@ -37,6 +37,7 @@
 
 #include "core/image.h"
 #include "io/loaders.h"
+#include "io/shapes.h"
 #include "io/obj_common.h"
 #include "scene/bsdfs.h"
 #include "scene/lights.h"
@@ -222,23 +223,9 @@ Material make_material(const tinyobj::material_t& m, const std::string& path, Te
 }
 
 void frame_scene(Scene& scene, const AABB& box, const std::string& path) {
-  const Vec3 c = box.center(), e = box.extent();
-  const float aspect = float(scene.film.width) / float(scene.film.height);
-  const float tan_x = std::tan(0.5f * kDefaultFovDeg * kPi / 180.f), tan_y = tan_x / aspect;
-  // The face of the box nearest the camera (z = hi.z) subtends the widest angle: fit it, with a
-  // 5% margin.
-  float dist = 1.05f * std::max(0.5f * e.x / tan_x, 0.5f * e.y / tan_y);
-  const float diag = std::max(length(e), 1e-6f);
-  dist = std::max(dist, 1e-3f * diag) + 0.5f * e.z;
-  const Vec3 eye = c + Vec3(0.f, 0.f, dist);
-  Camera& cam = scene.camera;
-  cam.world_from_camera = Transform::lookat(eye, c, Vec3(0.f, 1.f, 0.f));
-  cam.fov_deg = kDefaultFovDeg;
-  cam.fov_axis = FovAxis::X;
-  cam.near_clip = std::min(1e-2f, 1e-3f * dist);
-  cam.far_clip = std::max(1e4f, 4.f * (dist + diag));
+  const Vec3 eye = frame_box(scene.camera, box, scene.film.width, scene.film.height, kDefaultFovDeg);
   scene.warnings.add("OBJ '{}': no camera comment; default camera at {} looking along -z at the bounding-box centre {}, "
-                     "fov {} deg horizontal", path, to_string(eye), to_string(c), kDefaultFovDeg);
+                     "fov {} deg horizontal", path, to_string(eye), to_string(box.center()), kDefaultFovDeg);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // Mitsuba 3's built-in shapes as triangle meshes (see shapes.h).
 #include "io/shapes.h"
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 
@@ -165,6 +166,24 @@ void orient_faces_to_normals(TriangleMesh& mesh) {
     Vec3 ns = mesh.normals[idx[0]] + mesh.normals[idx[1]] + mesh.normals[idx[2]];
     if (dot(mesh.face_normal(f), ns) < 0.f) std::swap(idx[1], idx[2]);
   }
+}
+
+Vec3 frame_box(Camera& cam, const AABB& box, int width, int height, float fov_deg) {
+  const Vec3 c = box.center(), e = box.extent();
+  const float aspect = float(width) / float(height);
+  const float tan_x = std::tan(0.5f * fov_deg * kPi / 180.f), tan_y = tan_x / aspect;
+  // The face of the box nearest the camera (z = hi.z) subtends the widest angle: fit it, with a
+  // 5% margin.
+  float dist = 1.05f * std::max(0.5f * e.x / tan_x, 0.5f * e.y / tan_y);
+  const float diag = std::max(length(e), 1e-6f);
+  dist = std::max(dist, 1e-3f * diag) + 0.5f * e.z;
+  const Vec3 eye = c + Vec3(0.f, 0.f, dist);
+  cam.world_from_camera = Transform::lookat(eye, c, Vec3(0.f, 1.f, 0.f));
+  cam.fov_deg = fov_deg;
+  cam.fov_axis = FovAxis::X;
+  cam.near_clip = std::min(1e-2f, 1e-3f * dist);
+  cam.far_clip = std::max(1e4f, 4.f * (dist + diag));
+  return eye;
 }
 
 }  // namespace ml

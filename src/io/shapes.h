@@ -4,6 +4,7 @@
 // parameterisation with v replaced by 1 - v.
 #pragma once
 #include "core/transform.h"
+#include "scene/camera.h"
 #include "scene/mesh.h"
 
 namespace ml {
@@ -33,5 +34,10 @@ void flip_mesh_normals(TriangleMesh& mesh);
 // that geometric and shading normals agree; for the analytic shapes, whose geometric normal
 // Mitsuba defines to be the shading normal.
 void orient_faces_to_normals(TriangleMesh& mesh);
+
+// The default camera of the scene formats that may have none (OBJ, glTF): on the +z side of
+// `box`, looking along -z at its centre, the box's nearest face filling a film of width x height
+// with a horizontal fov of fov_deg and a 5% margin. Returns the eye.
+Vec3 frame_box(Camera& cam, const AABB& box, int width, int height, float fov_deg);
 
 }  // namespace ml

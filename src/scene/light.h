@@ -7,8 +7,10 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "core/color.h"
+#include "core/transform.h"
 #include "core/vec.h"
 
 namespace ml {
@@ -35,6 +37,19 @@ struct LightSampleLe {
   RGB weight;             // Le * |cos| / (pdf_pos * pdf_dir): the flux the ray carries
   float pdf_pos = 0, pdf_dir = 0;
   bool valid() const { return pdf_pos > 0 && pdf_dir > 0 && !weight.is_black(); }
+};
+
+// What a light was made from (the arguments of its make_*_light), for writers of scene files.
+struct LightParams {
+  LightKind kind = LightKind::Point;
+  RGB value;                   // radiance (area, constant), intensity (point, spot), irradiance (directional)
+  Vec3 position;               // point, spot
+  Vec3 direction;              // spot: its axis; directional: the way the light travels
+  float cutoff_deg = 0, beam_deg = 0;  // spot
+  Transform world_from_light;  // envmap: its rotation
+  int width = 0, height = 0;   // envmap texels, row 0 at local +y
+  const std::vector<RGB>* texels = nullptr;
+  float scale = 1.f;
 };
 
 class Light {
@@ -69,8 +84,10 @@ class Light {
   bool is_infinite() const { return kind() == LightKind::Directional || kind() == LightKind::Constant || kind() == LightKind::Envmap; }
   bool is_delta() const { return kind() == LightKind::Point || kind() == LightKind::Spot || kind() == LightKind::Directional; }
   virtual std::string to_string() const = 0;
+  virtual LightParams params() const = 0;
 };
 
 using LightPtr = std::unique_ptr<Light>;
+
 
 }  // namespace ml

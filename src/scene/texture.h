@@ -48,6 +48,11 @@ class BitmapTexture final : public Texture {
   std::string to_string() const override;
   int width() const { return w_; }
   int height() const { return h_; }
+  // The constructor's arguments (scene writers).
+  const std::string& name() const { return name_; }
+  const std::vector<RGB>& texels() const { return texels_; }
+  Filter filter() const { return filter_; }
+  const Transform& to_uv() const { return to_uv_; }
 
  private:
   std::string name_;
@@ -67,6 +72,10 @@ class CheckerboardTexture final : public Texture {
   RGB mean() const override { return (c0_ + c1_) * 0.5f; }
   RGB max_value() const override { return RGB(std::max(c0_.r, c1_.r), std::max(c0_.g, c1_.g), std::max(c0_.b, c1_.b)); }
   std::string to_string() const override;
+  // The constructor's arguments (scene writers).
+  RGB color0() const { return c0_; }
+  RGB color1() const { return c1_; }
+  const Transform& to_uv() const { return to_uv_; }
 
  private:
   RGB c0_, c1_;

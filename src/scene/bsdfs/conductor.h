@@ -23,6 +23,11 @@ class Conductor final : public BSDF {
   std::string to_string() const override;
   void accept(BSDFVisitor& visitor) const override;
 
+  // The constructor's arguments (scene writers).
+  RGB eta() const { return eta_; }
+  RGB k() const { return k_; }
+  const TextureRef& specular_reflectance() const { return spec_; }
+
  private:
   RGB eta_, k_;
   TextureRef spec_;

@@ -30,6 +30,11 @@ class Dielectric final : public BSDF {
   std::string to_string() const override;
   void accept(BSDFVisitor& visitor) const override;
 
+  // The constructor's arguments (scene writers): eta = int_ior / ext_ior.
+  float eta() const { return eta_; }
+  const TextureRef& specular_reflectance() const { return refl_; }
+  const TextureRef& specular_transmittance() const { return trans_; }
+
  private:
   float eta_;
   TextureRef refl_, trans_;

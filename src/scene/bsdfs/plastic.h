@@ -41,6 +41,11 @@ class Plastic final : public BSDF {
   float max_transmit() const { return max_transmit_; }
   float max_transmit_cos() const { return max_transmit_cos_; }
 
+  // The constructor's arguments (scene writers).
+  const TextureRef& diffuse_reflectance() const { return diffuse_; }
+  const TextureRef& specular_reflectance() const { return spec_; }
+  bool nonlinear() const { return nonlinear_; }
+
  private:
   // Probability of sampling the coating given the Fresnel reflectance at wo.
   float prob_specular(float fo) const;

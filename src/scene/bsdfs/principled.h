@@ -49,6 +49,8 @@ class Principled final : public BSDF {
   // bounded together over the half vectors beyond an angle (FresnelWeightedDBound).
   const FresnelWeightedDBound& fresnel_d_bound() const { return *da_; }
 
+  float specular() const { return specular_; }  // the constructor's argument (scene writers)
+
  private:
   TextureRef base_;
   float metallic_, roughness_, specular_;

@@ -32,6 +32,10 @@ class RoughConductor final : public BSDF {
   const Microfacet& distribution() const { return distr_; }
   const TextureRef& specular_reflectance() const { return spec_; }
 
+  // The constructor's arguments (scene writers).
+  RGB eta() const { return eta_; }
+  RGB k() const { return k_; }
+
  private:
   Microfacet distr_;
   RGB eta_, k_;

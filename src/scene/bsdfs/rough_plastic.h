@@ -48,6 +48,11 @@ class RoughPlastic final : public BSDF {
   // T(mu), interpolated in the table.
   float transmittance(float mu) const;
 
+  // The constructor's arguments (scene writers): eta = int_ior / ext_ior.
+  float eta() const { return eta_; }
+  const TextureRef& diffuse_reflectance() const { return diffuse_; }
+  bool nonlinear() const { return nonlinear_; }
+
  private:
   static constexpr int kTableRes = 64;
 

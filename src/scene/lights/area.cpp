@@ -112,6 +112,12 @@ class AreaLight final : public Light {
 
   RGB power() const override { return radiance_ * (kPi * area_); }
 
+  LightParams params() const override {
+    LightParams p;
+    p.kind = LightKind::Area;
+    p.value = radiance_;
+    return p;
+  }
   std::string to_string() const override {
     return fmt::format("area[mesh='{}', triangles={}, area={}, radiance=({}, {}, {}), normals={}]", mesh_.name,
                        mesh_.triangle_count(), area_, radiance_.r, radiance_.g, radiance_.b,

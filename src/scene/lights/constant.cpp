@@ -63,6 +63,12 @@ class ConstantLight final : public Light {
 
   RGB power() const override { return radiance_ * (4.f * kPi * kPi * radius_ * radius_); }
 
+  LightParams params() const override {
+    LightParams p;
+    p.kind = LightKind::Constant;
+    p.value = radiance_;
+    return p;
+  }
   std::string to_string() const override {
     return fmt::format("constant[radiance=({}, {}, {}), bsphere=({}, {})]", radiance_.r, radiance_.g, radiance_.b,
                        ml::to_string(center_), radius_);

@@ -64,6 +64,13 @@ class DirectionalLight final : public Light {
 
   RGB power() const override { return irradiance_ * (kPi * radius_ * radius_); }
 
+  LightParams params() const override {
+    LightParams p;
+    p.kind = LightKind::Directional;
+    p.value = irradiance_;
+    p.direction = frame_.n;
+    return p;
+  }
   std::string to_string() const override {
     return fmt::format("directional[direction={}, irradiance=({}, {}, {}), bsphere=({}, {})]",
                        ml::to_string(frame_.n), irradiance_.r, irradiance_.g, irradiance_.b, ml::to_string(center_),

@@ -130,6 +130,22 @@ class EnvmapLight final : public Light {
 
   RGB power() const override { return radiance_integral_ * (kPi * radius_ * radius_); }
 
+  LightParams params() const override {
+    LightParams p;
+    p.kind = LightKind::Envmap;
+    Mat4 m;
+    for (int r = 0; r < 3; ++r) {
+      m(r, 0) = rx_[r];
+      m(r, 1) = ry_[r];
+      m(r, 2) = rz_[r];
+    }
+    p.world_from_light = Transform(m);
+    p.width = w_;
+    p.height = h_;
+    p.texels = &texels_;
+    p.scale = scale_;
+    return p;
+  }
   std::string to_string() const override {
     RGB mean = radiance_integral_ * kInv4Pi;
     return fmt::format("envmap[res={}x{}, scale={}, mean radiance=({}, {}, {}), to_world=[x {}, y {}, z {}], "

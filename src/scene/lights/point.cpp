@@ -55,6 +55,13 @@ class PointLight final : public Light {
 
   RGB power() const override { return intensity_ * (4.f * kPi); }
 
+  LightParams params() const override {
+    LightParams p;
+    p.kind = LightKind::Point;
+    p.value = intensity_;
+    p.position = position_;
+    return p;
+  }
   std::string to_string() const override {
     return fmt::format("point[position={}, intensity=({}, {}, {})]", ml::to_string(position_), intensity_.r,
                        intensity_.g, intensity_.b);

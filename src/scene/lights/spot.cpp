@@ -94,6 +94,16 @@ class SpotLight final : public Light {
 
   RGB power() const override { return intensity_ * solid_angle_; }
 
+  LightParams params() const override {
+    LightParams p;
+    p.kind = LightKind::Spot;
+    p.value = intensity_;
+    p.position = position_;
+    p.direction = frame_.n;
+    p.cutoff_deg = cutoff_deg_;
+    p.beam_deg = beam_deg_;
+    return p;
+  }
   std::string to_string() const override {
     return fmt::format("spot[position={}, direction={}, intensity=({}, {}, {}), cutoff_angle={}, beam_width={}]",
                        ml::to_string(position_), ml::to_string(frame_.n), intensity_.r, intensity_.g, intensity_.b,
