@@ -282,7 +282,9 @@ TEST(LoadScene, DispatchByExtension) {
   std::string obj = d.write("tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
   Scene o = load_scene(obj);
   EXPECT_EQ(o.triangle_count(), 1u);
-  std::string gltf = d.write("scene.gltf", "{}");
-  expect_error([&] { load_scene(gltf); }, {gltf, "unsupported scene format '.gltf'", ".xml", ".obj"});
+  std::string gltf = d.write("scene.gltf", "{}");  // goes to the glTF loader, which refuses it
+  expect_error([&] { load_scene(gltf); }, {gltf, "not a valid glTF 2.0 file"});
+  std::string fbx = d.write("scene.fbx", "{}");
+  expect_error([&] { load_scene(fbx); }, {fbx, "unsupported scene format '.fbx'", ".xml", ".obj", ".pbrt", ".gltf"});
   expect_error([&] { load_scene(d.path("noext")); }, {d.path("noext"), "no extension"});
 }
