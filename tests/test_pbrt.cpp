@@ -77,6 +77,8 @@ TEST(Pbrt, SyntaxErrorsNameFileAndLine) {
       {"WorldBegin\nObjectInstance \"ghost\"\n", "no object named 'ghost'", 2},
       {"Transform [1 0 0 0 0 1 0 0 0 0 0 0 0 0 0 1]\n", "Transform", 1},  // singular
       {"WorldBegin\nMaterial \"diffuse\" \"bool x\" \"maybe\"\n", "", 2},
+      {"WorldBegin\nScale 1 0 1\n", "Scale by zero", 2},
+      {"WorldBegin\nTranslate 1e39 0 0\n", "expected a number", 2},
   };
   for (const Case& c : cases) {
     std::string f = dir.write("scene.pbrt", c.text);

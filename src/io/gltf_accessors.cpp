@@ -51,6 +51,7 @@ View view(const tinygltf::Model& m, int index, int components, const std::string
   uint64_t elem = uint64_t(cs) * uint64_t(n);
   uint64_t stride = bv.byteStride ? uint64_t(bv.byteStride) : elem;
   if (stride < elem) return bad(fmt::format("byteStride {} is smaller than an element ({} bytes)", stride, elem));
+  if (stride > 252) return bad(fmt::format("byteStride {} exceeds glTF's maximum of 252", stride));
   if (uint64_t(bv.byteOffset) > data.size() || uint64_t(bv.byteLength) > data.size() - uint64_t(bv.byteOffset))
     return bad(fmt::format("its buffer view (offset {}, length {}) exceeds the buffer ({} bytes)", bv.byteOffset,
                            bv.byteLength, data.size()));

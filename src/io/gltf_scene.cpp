@@ -14,6 +14,7 @@
 //   - the first perspective camera of the node hierarchy (glTF cameras look along -z with +x to
 //     the right: ours look along +z with +x to the left, a half turn about y); none: a default
 //     camera framing the scene, as for OBJ.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <set>
@@ -59,6 +60,9 @@ bool keep_image_undecoded(tinygltf::Image*, const int, std::string*, std::string
 }
 
 Transform node_transform(const tinygltf::Node& n, const std::string& file) {
+  for (const std::vector<double>* v : {&n.matrix, &n.translation, &n.rotation, &n.scale})
+    for (double x : *v)
+      if (!std::isfinite(x) || std::abs(x) > 3.4e38) fail("{}: node '{}': a transform value is not a finite float", file, n.name);
   if (!n.matrix.empty()) {
     if (n.matrix.size() != 16) fail("{}: node '{}': a matrix needs 16 numbers", file, n.name);
     Mat4 m;
@@ -347,7 +351,7 @@ class GltfBuilder {
     cam.fov_deg = float(yfov * 180.0 / kPi);
     cam.fov_axis = FovAxis::Y;
     scene_.film.width = kDefaultFilmWidth;
-    scene_.film.height = aspect > 0 ? std::max(1, std::min(16384, int(std::lround(kDefaultFilmWidth / aspect))))
+    scene_.film.height = aspect > 0 ? int(std::lround(std::clamp(kDefaultFilmWidth / aspect, 1.0, 16384.0)))
                                     : kDefaultFilmWidth * 3 / 4;
     warn("glTF has no film: rendering {} x {} (--width/--height choose another)", scene_.film.width, scene_.film.height);
   }

@@ -48,7 +48,10 @@ std::string rgb(RGB c) { return fmt::format("{}, {}, {}", num(c.r), num(c.g), nu
 std::string matrix(const Transform& t) {
   std::string s;
   for (int r = 0; r < 4; ++r)
-    for (int c = 0; c < 4; ++c) s += (s.empty() ? "" : " ") + fmt::format("{}", t.matrix()(r, c));
+    for (int c = 0; c < 4; ++c) {
+      if (!s.empty()) s += ' ';
+      s += fmt::format("{}", t.matrix()(r, c));
+    }
   return s;
 }
 Transform flip_v() { return Transform::translate(Vec3(0.f, 1.f, 0.f)) * Transform::scale(Vec3(1.f, -1.f, 1.f)); }

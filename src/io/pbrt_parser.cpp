@@ -112,7 +112,8 @@ bool parse_number(const std::string& s, double* out) {
   errno = 0;
   char* end = nullptr;
   double v = std::strtod(s.c_str(), &end);
-  if (end != s.c_str() + s.size() || !std::isfinite(v)) return false;
+  // Numbers are used as floats: one that overflows a float is as malformed as a word.
+  if (end != s.c_str() + s.size() || !std::isfinite(v) || std::abs(v) > 3.4e38) return false;
   *out = v;
   return true;
 }

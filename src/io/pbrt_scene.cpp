@@ -103,7 +103,10 @@ class SceneBuilder {
     ParamList& p = d.params;
     if (n == "Identity") apply(d, Transform(), false);
     else if (n == "Translate") apply(d, Transform::translate(Vec3(float(d.numbers[0]), float(d.numbers[1]), float(d.numbers[2]))), true);
-    else if (n == "Scale") apply(d, Transform::scale(Vec3(float(d.numbers[0]), float(d.numbers[1]), float(d.numbers[2]))), true);
+    else if (n == "Scale") {
+      if (d.numbers[0] == 0 || d.numbers[1] == 0 || d.numbers[2] == 0) fail("{}: Scale by zero", d.loc.str());
+      apply(d, Transform::scale(Vec3(float(d.numbers[0]), float(d.numbers[1]), float(d.numbers[2]))), true);
+    }
     else if (n == "Rotate")
       apply(d, Transform::rotate(float(d.numbers[0]), Vec3(float(d.numbers[1]), float(d.numbers[2]), float(d.numbers[3]))), true);
     else if (n == "LookAt") {
