@@ -46,11 +46,28 @@ file(GLOB_RECURSE MANYLIGHT_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/src/io/*.cpp ${CMAKE_SOURCE_DIR}/src/accel/*.cpp
   ${CMAKE_SOURCE_DIR}/src/render/*.cpp ${CMAKE_SOURCE_DIR}/src/integrators/*.cpp
   ${CMAKE_SOURCE_DIR}/src/manylight/*.cpp)
+# MPI (OpenMPI from Debian): `mpirun -np N manylight render ...` splits a render across ranks
+# (render/distributed_render.h). Without it the same code runs as one rank.
+set(MPI_CXX_SKIP_MPICXX ON)  # the C API only, not the deprecated C++ bindings
+find_package(MPI COMPONENTS CXX QUIET)
+include(CMakeDependentOption)
+cmake_dependent_option(MANYLIGHT_MPI "Distributed rendering with MPI" ON "MPI_CXX_FOUND" OFF)
+if(MANYLIGHT_MPI)
+  list(APPEND MANYLIGHT_SOURCES ${CMAKE_SOURCE_DIR}/src/mpi/comm_mpi.cpp)
+else()
+  list(APPEND MANYLIGHT_SOURCES ${CMAKE_SOURCE_DIR}/src/mpi/comm_single.cpp)
+endif()
 add_library(manylight_lib STATIC ${MANYLIGHT_SOURCES})
 target_include_directories(manylight_lib PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_include_directories(manylight_lib SYSTEM PRIVATE /usr/include/stb)
 target_link_libraries(manylight_lib PUBLIC embree TBB::tbb OpenEXR::OpenEXR pugixml::pugixml
   tinyobjloader::tinyobjloader fmt::fmt Threads::Threads)
+if(MANYLIGHT_MPI)
+  target_link_libraries(manylight_lib PUBLIC MPI::MPI_CXX)
+  message(STATUS "manylight: MPI on (${MPI_CXX_LIBRARIES}); mpirun: ${MPIEXEC_EXECUTABLE}")
+else()
+  message(STATUS "manylight: MPI off (renders run as one process)")
+endif()
 
 add_executable(manylight src/app/main.cpp)
 file(GLOB MANYLIGHT_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/app/*.cpp)

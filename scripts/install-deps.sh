@@ -11,6 +11,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   zlib1g-dev
   clang libfuzzer-14-dev
+  libopenmpi-dev openmpi-bin
 )
 SUDO=""
 if [ "$(id -u)" != 0 ]; then SUDO=sudo; fi

@@ -3,18 +3,47 @@
 //   manylight render scene.xml -o out.exr --method path --spp 64 ...
 //   manylight compare image.exr reference.exr [--error-image err.png] [--regions regions.exr]
 //   manylight regions scene.xml -o regions.exr [--width W --height H]   corner / glossy masks
+//   manylight merge part*.exr -o final.exr   joins the parts of --pixel-bounds / --passes-range
+//   mpirun -np N manylight render ...        one render across N ranks (render/distributed_render.h)
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
+#include <cstdlib>
+#include <thread>
 #include <iostream>
 
 #include <CLI/CLI.hpp>
 
 #include "app/compare_command.h"
+#include "app/merge_command.h"
 #include "app/render_command.h"
 #include "core/error.h"
+#include "render/comm.h"
+
+namespace {
+
+// An error in an MPI job: say it, then end every rank (the others would wait for this one
+// forever). Ranks other than 0 wait a moment first, so that an error every rank meets is
+// reported once, by rank 0.
+int fail_job(const char* what) {
+  ml::Comm& comm = ml::world();
+  if (comm.size() > 1 && comm.rank() > 0) std::this_thread::sleep_for(std::chrono::seconds(1));
+  if (comm.size() > 1)
+    std::fprintf(stderr, "manylight (rank %d of %d): error: %s\n", comm.rank(), comm.size(), what);
+  else
+    std::fprintf(stderr, "manylight: error: %s\n", what);
+  if (comm.size() > 1) {
+    std::fflush(stderr);
+    ml::abort_other_ranks(1);
+  }
+  return 1;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
+  ml::CommSession mpi(argc, argv);
   CLI::App app{"manylight: many-light global illumination renderer (instant radiosity, Lightcuts, ...)"};
   app.require_subcommand(0, 1);
   ml::RenderArgs ra;
@@ -50,6 +79,13 @@ int main(int argc, char** argv) {
 
   CLI::App* methods = app.add_subcommand("methods", "list the rendering methods");
 
+  std::vector<std::string> merge_parts, merge_out;
+  float merge_exposure = 0;
+  CLI::App* merge = app.add_subcommand("merge", "join farm parts (--pixel-bounds / --passes-range) into the whole image");
+  merge->add_option("parts", merge_parts, "part files (EXR) of one job")->required()->check(CLI::ExistingFile);
+  merge->add_option("-o,--output", merge_out, "output image(s), format by extension")->required();
+  merge->add_option("--exposure", merge_exposure, "exposure (stops) for PNG output");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -60,13 +96,15 @@ int main(int argc, char** argv) {
     if (*regions) return ml::run_regions(reg_scene, reg_defines, reg_w, reg_h, reg_radius, reg_out);
     if (*info) return ml::run_info(info_scene, info_defines);
     if (*methods) return ml::run_methods();
+    if (*merge) return ml::run_merge(merge_parts, merge_out, merge_exposure);
     // No subcommand: render the built-in scene with defaults.
     return ml::run_render(ra);
-  } catch (const ml::Error& e) {
-    std::fprintf(stderr, "manylight: error: %s\n", e.what());
-    return 1;
+  } catch (const ml::JobStopped& e) {
+    // mpirun is ending the job (or it was cancelled): no MPI_Finalize, the others are gone.
+    std::fprintf(stderr, "manylight: %s\n", e.what());
+    std::fflush(stderr);
+    std::_Exit(128 + (e.signal() > 0 ? e.signal() : 15));
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "manylight: error: %s\n", e.what());
-    return 1;
+    return fail_job(e.what());
   }
 }

@@ -16,11 +16,13 @@
 #include "core/memory.h"
 #include "core/image.h"
 #include "core/parallel.h"
+#include "app/render_job.h"
 #include "integrators/many_light.h"
 #include "io/loaders.h"
 #include "manylight/stages.h"
 #include "manylight/vpl_points.h"
 #include "render/checkpoint.h"
+#include "render/comm.h"
 #include "render/interrupt.h"
 #include "render/regions.h"
 #include "render/render_loop.h"
@@ -88,6 +90,10 @@ void add_render_options(CLI::App& app, RenderArgs& a) {
       ->check(CLI::ExistingFile);
   app.add_option("--reference", a.reference, "log relative MSE against this image after every pass")->check(CLI::ExistingFile);
   app.add_option("--exposure", a.exposure, "exposure (stops) for PNG output");
+  app.add_option("--pixel-bounds", a.pixel_bounds,
+                 "farm part: render only pixels x0,x1,y0,y1 ([x0,x1) x [y0,y1)) into -o PART.exr for `manylight merge`");
+  app.add_option("--passes-range", a.passes_range,
+                 "farm part: render only passes a:b (a to b-1; a: = to the end) into -o PART.exr for `manylight merge`");
   app.add_flag("-q,--quiet", a.quiet, "no progress bar and no summary line");
   app.add_flag("-v,--verbose", a.verbose, "print the scene as built");
 }
@@ -229,7 +235,8 @@ int run_render(const RenderArgs& a) {
     scene.warnings.add("{}: parameter '{}' is not used by method '{}'", params.origin(name), name, method);
   }
 
-  for (const auto& w : scene.warnings.list()) std::fprintf(stderr, "manylight: warning: %s\n", w.c_str());
+  if (world().rank() == 0)
+    for (const auto& w : scene.warnings.list()) std::fprintf(stderr, "manylight: warning: %s\n", w.c_str());
   if (a.verbose) std::fprintf(stderr, "%s%s\n", scene.to_string().c_str(), integrator->to_string().c_str());
 
   // Refuse what cannot fit before allocating it: 10^7 VPLs once grew past 3.7 GB silently.
@@ -264,7 +271,12 @@ int run_render(const RenderArgs& a) {
   }
   Image reference;
   if (!a.reference.empty()) reference = read_image(a.reference);
-  RenderOutput out = render_scene(scene, *integrator, opt, stats, a.reference.empty() ? nullptr : &reference);
+  const Image* ref = a.reference.empty() ? nullptr : &reference;
+  JobRun job = render_as_job(SplitArgs{a.pixel_bounds, a.passes_range}, scene, *integrator, opt, method, outputs,
+                             stats, ref);  // MPI ranks, farm parts
+  if (!job.root) return 0;
+  RenderOutput out = job.used ? std::move(job.out) : render_scene(scene, *integrator, opt, stats, ref);
+  stats.values["mpi_ranks"] = double(world().size());
 
   // All outputs are written to their temporaries first and renamed together at the end: a
   // failure leaves none of them (and no temporary) behind.
@@ -272,7 +284,8 @@ int run_render(const RenderArgs& a) {
   std::vector<std::unique_ptr<AtomicFile>> files;
   for (const auto& o : outputs) {
     files.push_back(std::make_unique<AtomicFile>(o));
-    write_image_to(*files.back(), out.image, a.exposure);
+    if (job.part) write_part(*files.back(), *job.part);
+    else write_image_to(*files.back(), out.image, a.exposure);
   }
   if (!a.vpl_points.empty()) {
     files.push_back(std::make_unique<AtomicFile>(a.vpl_points));

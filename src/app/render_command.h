@@ -28,6 +28,7 @@ struct RenderArgs {
   std::string memory_limit;  // --memory-limit SIZE; empty: 80% of the machine's memory
   bool quiet = false, verbose = false;
   float exposure = 0;
+  std::string pixel_bounds, passes_range;  // a farm part (app/render_job.h)
 };
 
 void add_render_options(CLI::App& app, RenderArgs& args);

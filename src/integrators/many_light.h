@@ -49,6 +49,9 @@ class ManyLightIntegrator final : public Integrator, private ReceiverShading {
   void render_pass(const Scene& scene, const RenderOptions& opt, int pass, int first_sample, int spp, Film& film,
                    RenderStats& stats, const ProgressFn& progress) override;
   std::string to_string() const override;
+  bool pixels_independent() const override {
+    return eval_scope() != EvalScope::Image && compensation_at() != CompensationAt::Image;
+  }
   double memory_estimate(const Scene& scene, std::string& what) const override;
 
   // The VPL set of pass `pass` (exposed for tests and benchmarks).

@@ -59,6 +59,7 @@ static void* ml_stbi_realloc_zeroed(void* p, size_t old_size, size_t new_size) {
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/image.h"
+#include "io/exr_access.h"
 
 namespace ml {
 namespace {
@@ -604,5 +605,16 @@ void write_image(const std::string& path, const Image& img, float exposure) {
   write_image_to(file, img, exposure);
   file.commit();
 }
+
+void check_exr_before_open(const std::string& path) {
+  static std::once_flag limits;
+  std::call_once(limits, [] {
+    Imf::Header::setMaxImageSize(1 << 20, 1 << 20);
+    Imf::Header::setMaxTileSize(1 << 13, 1 << 13);
+  });
+  check_exr_attribute_sizes(path);
+}
+
+std::unique_ptr<Imf::OStream> exr_output_stream(AtomicFile& file) { return std::make_unique<FdOStream>(file); }
 
 }  // namespace ml

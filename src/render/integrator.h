@@ -10,6 +10,7 @@
 
 #include "core/params.h"
 #include "render/film.h"
+#include "render/pixel_bounds.h"
 #include "render/stats.h"
 #include "scene/scene.h"
 
@@ -26,6 +27,8 @@ struct RenderOptions {
   double checkpoint_every = 60;
   uint64_t fingerprint = 0;
   const struct Checkpoint* resume = nullptr;
+  // Only these pixels are rendered (farm parts, MPI bands); empty: all of them.
+  PixelBounds pixel_bounds;
 };
 
 // Called after each finished tile with the fraction of the current pass that is done.
@@ -44,6 +47,9 @@ class Integrator {
   virtual void render_pass(const Scene& scene, const RenderOptions& opt, int pass, int first_sample, int spp,
                            Film& film, RenderStats& stats, const ProgressFn& progress) = 0;
   virtual std::string to_string() const { return name(); }
+  // False when a pixel's value depends on other pixels (whole-image evaluators and
+  // compensations): such a method cannot render a part of the film on its own.
+  virtual bool pixels_independent() const { return true; }
   // The bytes a pass of this integrator allocates on `scene` beyond the scene itself, and what
   // they are for (so a render too big for --memory-limit is refused before it starts).
   virtual double memory_estimate(const Scene& scene, std::string& what) const {

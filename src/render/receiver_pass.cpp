@@ -117,19 +117,18 @@ ShadeCounts pass_per_receiver(const Scene& scene, const RenderOptions& opt, int 
 ShadeCounts pass_per_pixel_group(const Scene& scene, const RenderOptions& opt, int first_sample, int spp, Film& film,
                                  RenderStats& stats, const ProgressFn& progress, ReceiverShading& shading) {
   Timer wall;
-  const int w = film.width(), h = film.height();
-  const int tiles_x = (w + kTileSize - 1) / kTileSize, tiles_y = (h + kTileSize - 1) / kTileSize;
-  const size_t n_tiles = size_t(tiles_x) * size_t(tiles_y);
+  const int w = film.width();
+  const TileGrid grid(opt.pixel_bounds.or_whole(w, film.height()));
   std::atomic<size_t> done{0};
   AtomicShadeCounts acc;
-  parallel_for(n_tiles, 1, [&](size_t begin, size_t end) {
+  parallel_for(grid.count(), 1, [&](size_t begin, size_t end) {
     std::vector<GatherSample> samples;
     for (size_t tile = begin; tile < end; ++tile) {
       LocalCounts counts;
       ShadeCounts tc;
-      const int x0 = int(tile % size_t(tiles_x)) * kTileSize, y0 = int(tile / size_t(tiles_x)) * kTileSize;
-      for (int y = y0; y < std::min(y0 + kTileSize, h); ++y)
-        for (int x = x0; x < std::min(x0 + kTileSize, w); ++x) {
+      const PixelBounds t = grid.tile(tile);
+      for (int y = t.y0; y < t.y1; ++y)
+        for (int x = t.x0; x < t.x1; ++x) {
           samples.clear();
           RGB direct(0.f);
           uint32_t n = 0;
@@ -169,7 +168,7 @@ ShadeCounts pass_per_pixel_group(const Scene& scene, const RenderOptions& opt, i
       counts.flush(stats);
       acc.add(tc);
       size_t d = ++done;
-      if (progress) progress(double(d) / double(n_tiles));
+      if (progress) progress(double(d) / double(grid.count()));
     }
   });
   stats.add_seconds("shading", wall.seconds());
@@ -181,6 +180,10 @@ ShadeCounts pass_per_pixel_group(const Scene& scene, const RenderOptions& opt, i
 ShadeCounts pass_per_image(const Scene& scene, const RenderOptions& opt, int pass, int first_sample, int spp,
                            Film& film, RenderStats& stats, const ProgressFn& progress, ReceiverShading& shading) {
   const int w = film.width(), h = film.height();
+  if (!opt.pixel_bounds.or_whole(w, h).is_whole(w, h))
+    fail("this method shades the whole image at once (its pixels depend on other pixels): it cannot render only "
+         "pixels [{},{}) x [{},{}); split it by passes instead",
+         opt.pixel_bounds.x0, opt.pixel_bounds.x1, opt.pixel_bounds.y0, opt.pixel_bounds.y1);
   const size_t n = size_t(w) * size_t(h);
   const bool per_receiver = shading.eval_scope() == EvalScope::Receiver;
   const bool image_comp = shading.compensation_at() == CompensationAt::Image;
