@@ -16,28 +16,63 @@ namespace {
 
 constexpr int kTagPlan = 1, kTagDelta = 2, kTagStats = 3;
 
-// What one rank renders in a round: pass `slot` over `band`, or nothing.
+// What one rank renders in a round: consecutive passes over `band`; none: nothing.
 struct Unit {
-  PassSlot slot;
+  std::vector<PassSlot> slots;
   PixelBounds band;
+  int spp() const {
+    int n = 0;
+    for (const PassSlot& p : slots) n += p.spp;
+    return n;
+  }
 };
 
-std::string encode_unit(const std::optional<Unit>& u, bool stop) {
-  const int32_t v[8] = {stop ? 0 : (u ? 1 : 2), u ? u->slot.pass : 0, u ? u->slot.first_sample : 0,
-                        u ? u->slot.spp : 0, u ? u->band.x0 : 0, u ? u->band.x1 : 0, u ? u->band.y0 : 0,
-                        u ? u->band.y1 : 0};
-  return std::string(reinterpret_cast<const char*>(v), sizeof v);
+// "stop" is a message of one int 0; a unit is {1, x0, x1, y0, y1, then pass, first_sample, spp
+// per pass} (no passes: idle this round).
+std::string encode_unit(const Unit* u) {
+  std::vector<int32_t> v{u ? 1 : 0};
+  if (u) {
+    v.insert(v.end(), {u->band.x0, u->band.x1, u->band.y0, u->band.y1});
+    for (const PassSlot& p : u->slots) v.insert(v.end(), {p.pass, p.first_sample, p.spp});
+  }
+  return std::string(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(int32_t));
 }
 
 // Returns false for "stop".
-bool decode_unit(const std::string& m, std::optional<Unit>& u) {
-  int32_t v[8];
-  if (m.size() != sizeof v) fail("plan message of {} bytes (expected {})", m.size(), sizeof v);
-  std::memcpy(v, m.data(), sizeof v);
+bool decode_unit(const std::string& m, Unit& u) {
+  if (m.size() % 4 != 0 || m.empty()) fail("plan message of {} bytes", m.size());
+  std::vector<int32_t> v(m.size() / 4);
+  std::memcpy(v.data(), m.data(), m.size());
   if (v[0] == 0) return false;
-  u.reset();
-  if (v[0] == 1) u = Unit{PassSlot{v[1], v[2], v[3]}, PixelBounds{v[4], v[5], v[6], v[7]}};
+  if (v.size() < 5 || (v.size() - 5) % 3 != 0) fail("plan message of {} bytes", m.size());
+  u.band = PixelBounds{v[1], v[2], v[3], v[4]};
+  u.slots.clear();
+  for (size_t i = 5; i < v.size(); i += 3) u.slots.push_back(PassSlot{v[i], v[i + 1], v[i + 2]});
   return true;
+}
+
+// The units of one round from the passes ahead (in order). Enough passes: each rank takes
+// consecutive passes up to the largest pass's samples, so that small passes (the path
+// tracer's first ones: 1, 2, 4, 8 spp) share a rank and the ranks finish together. Fewer
+// passes than ranks: each pass in row bands (when pixels are independent). Returns one unit
+// per rank (some idle) and how many passes of `ahead` the round takes.
+std::vector<Unit> plan_round(const std::vector<PassSlot>& ahead, int ranks, const PixelBounds& bounds, bool can_band,
+                             size_t& taken) {
+  std::vector<Unit> units(static_cast<size_t>(ranks));
+  for (Unit& u : units) u.band = bounds;
+  if (int(ahead.size()) < ranks) {
+    const int bands = can_band ? std::clamp(ranks / int(ahead.size()), 1, bounds.height()) : 1;
+    for (int r = 0; r < ranks && r / bands < int(ahead.size()); ++r)
+      units[size_t(r)] = Unit{{ahead[size_t(r / bands)]}, band_of(bounds, r % bands, bands)};
+    taken = ahead.size();
+    return units;
+  }
+  int most = 0;
+  for (const PassSlot& p : ahead) most = std::max(most, p.spp);
+  taken = 0;
+  for (Unit& u : units)
+    while (taken < ahead.size() && (u.slots.empty() || u.spp() + ahead[taken].spp <= most)) u.slots.push_back(ahead[taken++]);
+  return units;
 }
 
 }  // namespace
@@ -59,12 +94,11 @@ JobResult render_job(const Scene& scene, Integrator& integrator, const RenderOpt
 
   if (!root) {  // Render what rank 0 says until it says stop; then send the statistics.
     RenderStats mine;  // this job's counters and seconds only
-    for (std::optional<Unit> unit; decode_unit(comm.receive(0, kTagPlan), unit);) {
-      if (!unit) continue;
-      RenderOptions o = opt;
-      o.progress = false;
-      comm.send(0, kTagDelta, render_pass_delta(scene, integrator, o, unit->slot, unit->band, mine, {}).serialize());
-    }
+    RenderOptions o = opt;
+    o.progress = false;
+    for (Unit unit; decode_unit(comm.receive(0, kTagPlan), unit);)
+      for (const PassSlot& slot : unit.slots)
+        comm.send(0, kTagDelta, render_pass_delta(scene, integrator, o, slot, unit.band, mine, {}).serialize());
     comm.send(0, kTagStats, serialize_stats(mine));
     return result;
   }
@@ -102,63 +136,66 @@ JobResult render_job(const Scene& scene, Integrator& integrator, const RenderOpt
   Timer since_checkpoint;
   try {
     for (int round = 0;; ++round) {
-      // The round's passes: one per rank (the same passes a single process makes, pass_plan.h).
-      std::vector<PassSlot> slots;
-      if (stop_requested()) throw JobStopped(fmt::format("rank 0 of {} was stopped (signal {})", ranks, stop_signal()), stop_signal());
+      if (stop_requested())
+        throw JobStopped(fmt::format("rank 0 of {} was stopped (signal {})", ranks, stop_signal()), stop_signal());
       const double t = elapsed();
       const bool out_of_time = timed && ((round > 0 && t + last_round_seconds > opt.time_limit) ||
                                          (round == 0 && pass > 0 && t >= opt.time_limit));
+      // The passes ahead (the same passes a single process makes, pass_plan.h).
+      std::vector<PassSlot> ahead;
       for (PassSlot s = next_pass(integrator, opt, pass, done_spp);
-           !out_of_time && int(slots.size()) < ranks && s.spp > 0 && (split.pass_end < 0 || s.pass < split.pass_end);
+           !out_of_time && int(ahead.size()) < 4 * ranks && s.spp > 0 && (split.pass_end < 0 || s.pass < split.pass_end);
            s = next_pass(integrator, opt, s.pass + 1, s.first_sample + s.spp))
-        slots.push_back(s);
-      if (slots.empty()) {
-        for (int r = 1; r < ranks; ++r) comm.send(r, kTagPlan, encode_unit(std::nullopt, true));
+        ahead.push_back(s);
+      if (ahead.empty()) {
+        for (int r = 1; r < ranks; ++r) comm.send(r, kTagPlan, encode_unit(nullptr));
         break;
       }
-      // Fewer passes than ranks: split each into row bands (rank r: pass r / bands, band r % bands).
-      const int bands = can_band ? std::clamp(ranks / int(slots.size()), 1, bounds.height()) : 1;
-      const auto unit_of = [&](int r) -> std::optional<Unit> {
-        if (r / bands >= int(slots.size())) return std::nullopt;
-        return Unit{slots[size_t(r / bands)], band_of(bounds, r % bands, bands)};
-      };
-      for (int r = 1; r < ranks; ++r) comm.send(r, kTagPlan, encode_unit(unit_of(r), false));
+      size_t taken = 0;
+      const std::vector<Unit> units = plan_round(ahead, ranks, bounds, can_band, taken);
+      for (int r = 1; r < ranks; ++r) comm.send(r, kTagPlan, encode_unit(&units[size_t(r)]));
       Timer round_timer;
       int round_spp = 0;
-      for (const PassSlot& s : slots) round_spp += s.spp;
+      for (size_t k = 0; k < taken; ++k) round_spp += ahead[k].spp;
       const double span = std::max(1, target_spp - first_spp);
       const double before = double(done_spp - first_spp) / span;
-      const Unit mine = *unit_of(0);
-      std::vector<PassDelta> deltas;  // in rank order = (pass, band) order
-      deltas.push_back(render_pass_delta(scene, integrator, opt, mine.slot, mine.band, stats, [&](double f) {
-        bar.update(timed ? std::min(1.0, elapsed() / opt.time_limit) : before + f * round_spp / span / ranks);
-      }));
-      Timer t_receive;
-      for (int r = 1; r < ranks; ++r) {
-        const std::optional<Unit> u = unit_of(r);
-        if (!u) continue;
-        const std::string m = comm.receive(r, kTagDelta);
-        bytes_received += double(m.size());
-        deltas.push_back(PassDelta::deserialize(m));
-        if (deltas.back().pass != u->slot.pass || !(deltas.back().bounds == u->band))
-          fail("rank {} sent pass {} for pass {}", r, deltas.back().pass, u->slot.pass);
-        if (u->band.is_whole(w, h)) ++remote_passes;
+      // Rank order is pass order (then band order within a pass): the order the film adds them.
+      std::vector<PassDelta> deltas;
+      const Unit& mine = units[0];
+      int mine_done = 0;
+      for (const PassSlot& slot : mine.slots) {
+        deltas.push_back(render_pass_delta(scene, integrator, opt, slot, mine.band, stats, [&](double f) {
+          const double unit_f = (mine_done + f * slot.spp) / std::max(1, mine.spp());
+          bar.update(timed ? std::min(1.0, elapsed() / opt.time_limit) : before + unit_f * round_spp / span);
+        }));
+        mine_done += slot.spp;
       }
+      Timer t_receive;
+      for (int r = 1; r < ranks; ++r)
+        for (const PassSlot& slot : units[size_t(r)].slots) {
+          const std::string m = comm.receive(r, kTagDelta);
+          bytes_received += double(m.size());
+          deltas.push_back(PassDelta::deserialize(m));
+          if (deltas.back().pass != slot.pass || !(deltas.back().bounds == units[size_t(r)].band))
+            fail("rank {} sent pass {} for pass {}", r, deltas.back().pass, slot.pass);
+          if (units[size_t(r)].band == bounds) ++remote_passes;
+        }
       receive_seconds += t_receive.seconds();
       Timer t_add;
-      size_t next = 0;
-      for (const PassSlot& s : slots) {
+      for (size_t next = 0; next < deltas.size();) {
+        const int p = deltas[next].pass;
         PassDelta layer;
-        for (int g = 0; g < bands; ++g, ++next) {
+        for (; next < deltas.size() && deltas[next].pass == p; ++next) {
           deltas[next].add_to(film);
           if (split.keep_layers) append_rows(layer, deltas[next]);
         }
         if (split.keep_layers) result.layers.push_back(std::move(layer));
-        ++pass;
+        const PassSlot& s = ahead[size_t(p - pass)];
         done_spp += s.spp;
         const double err = reference ? compare_images(film.image(), *reference).rel_mse : -1;
         result.out.passes.push_back(PassLog{s.pass, done_spp, elapsed(), err});
       }
+      pass += int(taken);
       add_seconds += t_add.seconds();
       last_round_seconds = round_timer.seconds();
       if (!opt.checkpoint.empty() && since_checkpoint.seconds() >= opt.checkpoint_every) {
