@@ -63,8 +63,8 @@ JobRun render_as_job(const SplitArgs& sa, const Scene& scene, Integrator& integr
       split.bounds = parse_pixel_bounds(sa.pixel_bounds, w, h);
       if (!integrator.pixels_independent() && !split.bounds.is_whole(w, h))
         fail("--pixel-bounds: method '{}' shades the whole image at once (its pixels depend on other pixels: "
-             "whole-image evaluators such as MRCS, LightSlice and reconstruction cuts, screen-space and local "
-             "compensation), so a part of the film would not equal that part of the whole image; split it with "
+             "the whole-image evaluators MRCS, LightSlice, importance caching and reconstruction cuts, "
+             "screen-space and local compensation), so a part of the film would not equal that part of the whole image; split it with "
              "--passes-range instead",
              method);
     }

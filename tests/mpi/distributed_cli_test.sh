@@ -47,6 +47,18 @@ split-merge)
   grep -q "is a part of another job" foreign.txt || { cat foreign.txt; fail "foreign part not reported"; }
   if "$ml" merge a.exr a.exr b.exr c.exr d.exr -o x.exr 2> overlap.txt; then fail "merge of overlapping parts succeeded"; fi
   grep -q "must not overlap" overlap.txt || { cat overlap.txt; fail "overlap not reported"; }
+  # Bad splits are refused with the option named.
+  expect_error() {  # expect_error TEXT ARGS...: the command fails and says TEXT
+    local text=$1
+    shift
+    if "$ml" render "${o[@]}" "$@" 2> err.txt; then fail "accepted: $*"; fi
+    grep -qF -- "$text" err.txt || { cat err.txt; fail "no '$text' for: $*"; }
+  }
+  expect_error "are empty or not inside the 40x32 film" --pixel-bounds 0,41,0,13 -o x.exr
+  expect_error "give x0,x1,y0,y1" --pixel-bounds 0,4,0 -o x.exr
+  expect_error "a:b needs a < b <= 4" --passes-range 2:9 -o x.exr
+  expect_error "give one output, -o PART.exr" --pixel-bounds 0,4,0,4 -o x.png
+  expect_error "not --time-limit" --pixel-bounds 0,4,0,4 --time-limit 2 -o x.exr
   # An image-global method: pixel splits refused, pass splits exact.
   g=(--width 40 --height 32 -m mrcs --passes 3 --vpls 100 -t 1 -q)
   if "$ml" render "${g[@]}" --pixel-bounds 0,20,0,32 -o x.exr 2> global.txt; then fail "MRCS pixel split accepted"; fi
