@@ -22,10 +22,12 @@ configs=(
 for c in "${configs[@]}"; do
   name=${c%%|*} opts=${c#*|}
   for r in $(seq 1 "$reps"); do
+    # CPU seconds (user + sys) of all processes, from bash's `time` (mpirun reaps its ranks).
+    TIMEFORMAT='%U %S'
     # shellcheck disable=SC2086
-    "$ml" render "$scene" $opts -t 1 -q -o "$work/x.exr" --stats-json "$work/$name-1-$r.json" 2> /dev/null
+    { time "$ml" render "$scene" $opts -t 1 -q -o "$work/x.exr" --stats-json "$work/$name-1-$r.json" 2> /dev/null; } 2> "$work/$name-1-$r.cpu"
     # shellcheck disable=SC2086
-    "${mpirun[@]}" "$ml" render "$scene" $opts -t 1 -q -o "$work/y.exr" --stats-json "$work/$name-2-$r.json" 2> /dev/null
+    { time "${mpirun[@]}" "$ml" render "$scene" $opts -t 1 -q -o "$work/y.exr" --stats-json "$work/$name-2-$r.json" 2> /dev/null; } 2> "$work/$name-2-$r.cpu"
     cmp -s "$work/x.exr" "$work/y.exr" || { echo "$name: the 2-rank image differs from the 1-process one" >&2; exit 1; }
   done
 done
@@ -35,8 +37,9 @@ work, reps, gbit = sys.argv[1], int(sys.argv[2]), float(sys.argv[3])
 films = {"path": (96, 96), "ir": (12, 12), "lightcuts": (32, 32)}
 frame = 1920 * 1080
 bw = gbit * 1e9 / 8  # bytes per second into rank 0
-print(f"| method | film | passes | 1 rank (s) | 2 ranks (s) | speed-up | bytes sent per pass | per pass: VPLs + tree (s) | per pass: shading per pixel (us) | rank 0 adds per pixel (ns) |")
-print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|")
+print(f"| method | film | passes | 1 rank (s) | 2 ranks (s) | speed-up | CPU s, 1 rank | CPU s, 2 ranks | bytes sent per pass | per pass: VPLs + tree (s) | per pass: shading per pixel (us) | rank 0 adds per pixel (ns) |")
+print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+cpu = lambda f: sum(float(x) for x in open(f).read().split())
 model = []
 for name, (w, h) in films.items():
     one = [json.load(open(f"{work}/{name}-1-{r}.json")) for r in range(1, reps + 1)]
@@ -49,7 +52,9 @@ for name, (w, h) in films.items():
     shade = statistics.median((sec(s, "render") - sec(s, "vpl_generation") - sec(s, "light_tree")) / passes / (w * h) for s in one)
     sent = two[0]["values"]["mpi_bytes_per_remote_pass"]
     add = statistics.median(s["values"]["mpi_add_seconds"] / (passes * w * h) for s in two)
-    print(f"| {name} | {w}x{h} | {passes} | {t1:.2f} | {t2:.2f} | {t1 / t2:.2f}x | {sent:,.0f} | {fixed:.3f} | {shade * 1e6:.1f} | {add * 1e9:.1f} |")
+    c1 = statistics.median(cpu(f"{work}/{name}-1-{r}.cpu") for r in range(1, reps + 1))
+    c2 = statistics.median(cpu(f"{work}/{name}-2-{r}.cpu") for r in range(1, reps + 1))
+    print(f"| {name} | {w}x{h} | {passes} | {t1:.2f} | {t2:.2f} | {t1 / t2:.2f}x | {c1:.2f} | {c2:.2f} | {sent:,.0f} | {fixed:.3f} | {shade * 1e6:.1f} | {add * 1e9:.1f} |")
     model.append((name, fixed, shade, add))
 print()
 print(f"Model, 1920x1080 frame, one thread per rank, {gbit:g} Gbit/s into rank 0:")

@@ -81,6 +81,11 @@ JobRun render_as_job(const SplitArgs& sa, const Scene& scene, Integrator& integr
              total_passes, opt.spp, total_passes);
     }
     split.keep_layers = split.pass_begin > 0;
+    if (split.keep_layers &&
+        double(split.pass_end - split.pass_begin) * double(split.bounds.or_whole(w, h).area()) > kMaxPartPixelPasses)
+      fail("--passes-range '{}': a part that starts after pass 0 keeps every pass ({} x {} pixels), more than a part "
+           "may hold (2^30 pixel-passes); split it into smaller parts",
+           sa.passes_range, split.pass_end - split.pass_begin, split.bounds.or_whole(w, h).area());
   }
   JobResult r = render_job(scene, integrator, opt, split, stats, comm, reference);
   run.root = r.root;

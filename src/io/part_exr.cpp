@@ -7,6 +7,7 @@
 #include <OpenEXR/ImfOutputFile.h>
 #include <OpenEXR/ImfStringAttribute.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
@@ -172,6 +173,10 @@ RenderPart read_part(const std::string& path) {
          part.bounds.y0, part.bounds.y1, part.width, part.height);
   const int layers = part.pass_begin == 0 ? 0 : part.pass_end - part.pass_begin;
   if (layers > kMaxLayers) fail("part '{}': {} passes in one part (at most {})", path, layers, kMaxLayers);
+  // Allocated before OpenEXR reads (and decompresses) anything: bound it by what a part can hold.
+  if (double(std::max(layers, 1)) * double(part.bounds.area()) > kMaxPartPixelPasses)
+    fail("part '{}': {} passes of {} pixels is more than a part may hold (2^30 pixel-passes)", path, layers,
+         part.bounds.area());
   const auto need = [&](const std::string& name, Imf::PixelType type) {
     const Imf::Channel* c = header.channels().findChannel(name);
     if (!c || c->type != type || c->xSampling != 1 || c->ySampling != 1)

@@ -34,6 +34,9 @@ struct RenderPart {
   std::vector<PassDelta> layers;  // pass_begin > 0: one per pass, over bounds
 };
 
+// A part of passes a:b with a > 0 holds (b - a) x pixels deltas of 16 bytes (2^30: 16 GiB).
+inline constexpr double kMaxPartPixelPasses = double(1ull << 30);
+
 void write_part(AtomicFile& file, const RenderPart& part);
 // Throws ml::Error naming the file when it is not a manylight part or is inconsistent.
 RenderPart read_part(const std::string& path);

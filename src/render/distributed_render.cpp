@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cstring>
-#include <optional>
 
 #include "core/error.h"
 #include "render/checkpoint.h"
@@ -132,7 +131,7 @@ JobResult render_job(const Scene& scene, Integrator& integrator, const RenderOpt
   ProgressBar bar(integrator.name(), opt.progress);
   const bool can_band = integrator.pixels_independent();
   double last_round_seconds = 0, receive_seconds = 0, add_seconds = 0, bytes_received = 0;
-  int remote_passes = 0;
+  double remote_passes = 0;  // passes' worth of pixels other ranks sent
   Timer since_checkpoint;
   try {
     for (int round = 0;; ++round) {
@@ -178,7 +177,7 @@ JobResult render_job(const Scene& scene, Integrator& integrator, const RenderOpt
           deltas.push_back(PassDelta::deserialize(m));
           if (deltas.back().pass != slot.pass || !(deltas.back().bounds == units[size_t(r)].band))
             fail("rank {} sent pass {} for pass {}", r, deltas.back().pass, slot.pass);
-          if (units[size_t(r)].band == bounds) ++remote_passes;
+          remote_passes += double(units[size_t(r)].band.area()) / double(bounds.area());
         }
       receive_seconds += t_receive.seconds();
       Timer t_add;
