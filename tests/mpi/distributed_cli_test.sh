@@ -2,7 +2,8 @@
 # CLI tests of distributed rendering (render/distributed_render.h), run by CTest:
 #   distributed_cli_test.sh MODE MANYLIGHT WORKDIR
 #   mpi-identical  mpirun -np 2 renders path, ir and lightcuts bit-identical to one process
-#                  (passes split across ranks; a single-pass render split into row bands)
+#                  (passes split across ranks; a single-pass render split into row bands), and
+#                  a part rendered by two ranks merges exactly
 #   split-merge    farm parts (--pixel-bounds, --passes-range) merged == the whole job; merges
 #                  of incomplete, foreign or overlapping parts and pixel splits of MRCS refused
 #   killed-rank    rank 1 killed mid-job: the job fails with a message and a checkpoint that
@@ -27,6 +28,13 @@ mpi-identical)
     same "$name-single.exr" "$name-mpi.exr"
     grep -q '"mpi_ranks": 2' "$name.json" || fail "$name.json does not name 2 ranks"
   done
+  # A farm part rendered by two ranks (its one pass in two row bands) merges exactly too.
+  o=(--width 40 --height 32 --spp 8 -m path -t 1 -q)  # 4 passes: 1, 2, 4, 1 spp
+  "$ml" render "${o[@]}" -o whole.exr
+  "$ml" render "${o[@]}" --passes-range 0:3 -o first.exr
+  "${mpirun[@]}" "$ml" render "${o[@]}" --passes-range 3:4 -o last.exr
+  "$ml" merge first.exr last.exr -o merged.exr
+  same whole.exr merged.exr
   ;;
 split-merge)
   o=(--width 40 --height 32 --spp 8 -m path -t 1 -q)  # 4 passes: 1, 2, 4, 1 spp
