@@ -21,6 +21,11 @@ find_package(tinyobjloader REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)
+# Debian's interpreter, not whichever python3 comes first on PATH: its numpy and pybind11 are
+# what the module and the Python tests use.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
 
@@ -45,7 +50,7 @@ file(GLOB_RECURSE MANYLIGHT_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/src/core/*.cpp ${CMAKE_SOURCE_DIR}/src/scene/*.cpp
   ${CMAKE_SOURCE_DIR}/src/io/*.cpp ${CMAKE_SOURCE_DIR}/src/accel/*.cpp
   ${CMAKE_SOURCE_DIR}/src/render/*.cpp ${CMAKE_SOURCE_DIR}/src/integrators/*.cpp
-  ${CMAKE_SOURCE_DIR}/src/manylight/*.cpp)
+  ${CMAKE_SOURCE_DIR}/src/manylight/*.cpp ${CMAKE_SOURCE_DIR}/src/report/*.cpp)
 add_library(manylight_lib STATIC ${MANYLIGHT_SOURCES})
 target_include_directories(manylight_lib PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_include_directories(manylight_lib SYSTEM PRIVATE /usr/include/stb)
@@ -57,6 +62,19 @@ file(GLOB MANYLIGHT_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/app/*.
 list(REMOVE_ITEM MANYLIGHT_APP_SOURCES ${CMAKE_SOURCE_DIR}/src/app/main.cpp)
 target_sources(manylight PRIVATE ${MANYLIGHT_APP_SOURCES})
 target_link_libraries(manylight PRIVATE manylight_lib CLI11::CLI11)
+
+# The Python module (python/): ON when Debian's pybind11 (pybind11-dev) and Python 3 are found.
+# Built for /usr/bin/python3 (Debian's, with numpy); the library is then position-independent.
+find_package(Python3 COMPONENTS Interpreter Development QUIET)
+find_package(pybind11 CONFIG QUIET)
+if(pybind11_FOUND AND Python3_FOUND AND NOT MANYLIGHT_FUZZ)
+  option(MANYLIGHT_PYTHON "Build the manylight Python module (build/python/)" ON)
+else()
+  option(MANYLIGHT_PYTHON "Build the manylight Python module (build/python/)" OFF)
+endif()
+if(MANYLIGHT_PYTHON)
+  add_subdirectory(python)
+endif()
 
 option(MANYLIGHT_TESTS "Build the tests" ON)
 if(MANYLIGHT_TESTS)

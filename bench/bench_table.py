@@ -25,6 +25,15 @@ With --regions REGIONS.exr (`manylight regions`), compare also measures the corn
 pixels (`compare --regions`) and the table gains the columns "relMSE corners" and
 "relMSE glossy" (medians too).
 
+With --runs-json FILE (needs --keep DIR, where the images stay) every configuration is also
+added to a runs file, the input of `manylight report` (an HTML comparison page) and of
+bench/tools/plots.py (relMSE against time); runs already in FILE are kept, so the equal-time
+scripts gather one budget after another:
+    {"manylight_runs": 1, "reference": REFERENCE, "runs": [{"label": "LABEL, 20 s",
+     "series": "LABEL", "image": DIR/...exr, "stats": DIR/...json, "time_limit": 20,
+     "command": "manylight render ...", "seconds": median time, "relmse": median relMSE}]}
+("time_limit" from the configuration's --time-limit, when it has one).
+
 Configurations come from repeated --config "label:::args" and/or a JSON file (--configs):
     [{"label": "pt 64spp", "args": "--method path --spp 64"},
      {"label": "ir 1k", "args": ["--method", "ir", "--vpls", "1000"]}]
@@ -78,11 +87,15 @@ def parse_args(argv):
                    help="also compare with IMAGE, in a column 'relMSE vs LABEL' (repeatable)")
     p.add_argument("--stat", action="append", default=[], metavar="KEY",
                    help="add a column with this figure from the stats JSON (repeatable)")
+    p.add_argument("--runs-json", metavar="FILE.json",
+                   help="also add every configuration to this runs file (needs --keep)")
     p.add_argument("--regions", metavar="REGIONS.exr",
                    help="masks from `manylight regions`: add corner and glossy relMSE columns")
     args = p.parse_args(argv)
     if args.repeat < 1:
         p.error("--repeat must be at least 1")
+    if args.runs_json and not args.keep:
+        p.error("--runs-json needs --keep DIR (the report and the plots read the images there)")
     try:
         args.configs_list = load_configs(args.config, args.configs)
     except ValueError as e:
@@ -246,7 +259,9 @@ def bench_config(args, index, label, extra, workdir):
     regions = {k: statistics.median(v) for k, v in region_errors.items() if v}
     extra = [statistics.median(extra_errors[label]) for label, _ in args.extra_refs]
     stats = [statistics.median(figures[k]) if figures[k] else None for k in args.stat]
-    return statistics.median(times), statistics.median(errors), fallback, regions, extra, stats
+    first = Path(workdir) / f"{slug(index, label)}-0"
+    return (statistics.median(times), statistics.median(errors), fallback, regions, extra, stats,
+            (str(first) + ".exr", str(first) + ".json"))
 
 
 def md_cell(text):
@@ -255,7 +270,7 @@ def md_cell(text):
 
 def main(argv):
     args = parse_args(argv)
-    rows, failed = [], False
+    rows, failed, runs = [], False, []
     with tempfile.TemporaryDirectory(prefix="manylight-bench-") as tmp:
         workdir = args.keep or tmp
         if args.keep:
@@ -264,7 +279,9 @@ def main(argv):
             command = "`" + md_cell(shlex.join(["manylight", "render", args.scene] + extra)) + "`"
             print(f"[{i + 1}/{len(args.configs_list)}] {label} ...", file=sys.stderr, flush=True)
             try:
-                seconds, relmse, fallback, regions, extra_rel, figures = bench_config(args, i, label, extra, workdir)
+                seconds, relmse, fallback, regions, extra_rel, figures, files = bench_config(args, i, label, extra,
+                                                                                             workdir)
+                runs.append(run_entry(label, extra, command, seconds, relmse, files))
                 if fallback:
                     print(f"  {label}: no total_seconds in the stats JSON; wall clock used", file=sys.stderr)
                 row = [label, command, f"{seconds:.3f}" + ("*" if fallback else ""), f"{relmse:.3e}"]
@@ -304,7 +321,55 @@ def main(argv):
                 os.remove(tmp_path)
             print(f"bench_table: cannot write {args.output}: {e.strerror}", file=sys.stderr)
             return 1
+    if args.runs_json:
+        try:
+            add_runs(args.runs_json, args.reference, args.regions, runs)
+        except (OSError, ValueError) as e:
+            print(f"bench_table: cannot update {args.runs_json}: {e}", file=sys.stderr)
+            return 1
     return 1 if failed else 0
+
+
+def time_limit_of(extra):
+    for i, a in enumerate(extra):
+        if a == "--time-limit" and i + 1 < len(extra):
+            return float(extra[i + 1])
+        if a.startswith("--time-limit="):
+            return float(a.split("=", 1)[1])
+    return None
+
+
+def run_entry(label, extra, command, seconds, relmse, files):
+    t = time_limit_of(extra)
+    entry = {"label": label if t is None else f"{label}, {t:g} s", "series": label,
+             "image": os.path.abspath(files[0]), "command": command.strip("`")}
+    if Path(files[1]).is_file():
+        entry["stats"] = os.path.abspath(files[1])
+    if t is not None:
+        entry["time_limit"] = t
+    entry["seconds"], entry["relmse"] = seconds, relmse
+    return entry
+
+
+def add_runs(path, reference, regions, runs):
+    """Appends to the runs file (created when missing), atomically."""
+    data = {"manylight_runs": 1, "reference": os.path.abspath(reference), "runs": []}
+    if regions:
+        data["regions"] = os.path.abspath(regions)
+    if Path(path).is_file():
+        with open(path, encoding="utf-8") as f:
+            old = json.load(f)
+        if old.get("manylight_runs") != 1 or not isinstance(old.get("runs"), list):
+            raise ValueError("not a runs file")
+        if old.get("reference") != data["reference"]:
+            raise ValueError(f"it holds runs against another reference ({old.get('reference')})")
+        data["runs"] = old["runs"]
+    data["runs"] += runs
+    tmp = f"{path}.tmp-{os.getpid()}"
+    with open(tmp, "w", encoding="utf-8") as f:
+        json.dump(data, f, indent=1)
+        f.write("\n")
+    os.replace(tmp, path)
 
 
 if __name__ == "__main__":

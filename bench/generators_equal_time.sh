@@ -6,11 +6,15 @@
 # radiance each gives per watt of its flux) and the VPLs generated per second.
 #   bash bench/generators_equal_time.sh SCENE REFERENCE.exr WIDTH HEIGHT [BUDGETS...]
 # Prints one Markdown table per budget (bench/bench_table.py); paste them into RESULTS.md.
+# Also writes, beside the tables ($BENCH_OUT, default out/bench/NAME-SCENE/): tables.md,
+# runs.json, relmse_vs_time.png (log-log, bench/tools/plots.py) and report.html (manylight report).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source bench/tools/bench_outputs.sh
 scene=$1 ref=$2 w=$3 h=$4
 shift 4
 [ $# -gt 0 ] && budgets=("$@") || budgets=(20 60)
+bench_outputs_init generators_equal_time "$scene"
 for t in "${budgets[@]}"; do
   echo "### ${t} s, ${w}x${h}: $scene"
   configs=(--config "path tracer:::--method path --width $w --height $h --time-limit $t")
@@ -19,7 +23,8 @@ for t in "${budgets[@]}"; do
       configs+=(--config "$e, $g:::--method $e --generator $g --width $w --height $h --time-limit $t")
     done
   done
-  /usr/bin/python3 bench/bench_table.py "$scene" "$ref" "${configs[@]}" --stat vpl_image_share --stat vpls_per_second \
+  /usr/bin/python3 bench/bench_table.py "$scene" "$ref" $(bench_outputs_args "$t") "${configs[@]}" --stat vpl_image_share --stat vpls_per_second \
     --stat vpls_per_pass
   echo
 done
+bench_outputs_finish

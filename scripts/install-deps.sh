@@ -11,6 +11,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   zlib1g-dev
   clang libfuzzer-14-dev
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
+  chromium
 )
 SUDO=""
 if [ "$(id -u)" != 0 ]; then SUDO=sudo; fi

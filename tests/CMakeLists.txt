@@ -9,3 +9,6 @@ target_compile_definitions(manylight_tests PRIVATE
   MANYLIGHT_BINARY="$<TARGET_FILE:manylight>")
 # Each test is its own CTest entry so that the summary counts them and they run in parallel.
 gtest_discover_tests(manylight_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+if(MANYLIGHT_PYTHON)
+  add_subdirectory(python)
+endif()

@@ -3,6 +3,7 @@
 //   manylight render scene.xml -o out.exr --method path --spp 64 ...
 //   manylight compare image.exr reference.exr [--error-image err.png] [--regions regions.exr]
 //   manylight regions scene.xml -o regions.exr [--width W --height H]   corner / glossy masks
+//   manylight report a.exr b.exr --reference ref.exr -o page.html       HTML comparison page
 #include <unistd.h>
 
 #include <cstdio>
@@ -12,6 +13,7 @@
 
 #include "app/compare_command.h"
 #include "app/render_command.h"
+#include "app/report_command.h"
 #include "core/error.h"
 
 int main(int argc, char** argv) {
@@ -50,6 +52,10 @@ int main(int argc, char** argv) {
 
   CLI::App* methods = app.add_subcommand("methods", "list the rendering methods");
 
+  ml::ReportArgs report_args;
+  CLI::App* report = app.add_subcommand("report", "one self-contained HTML page comparing images with a reference");
+  ml::add_report_options(*report, report_args);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -60,6 +66,7 @@ int main(int argc, char** argv) {
     if (*regions) return ml::run_regions(reg_scene, reg_defines, reg_w, reg_h, reg_radius, reg_out);
     if (*info) return ml::run_info(info_scene, info_defines);
     if (*methods) return ml::run_methods();
+    if (*report) return ml::run_report(report_args);
     // No subcommand: render the built-in scene with defaults.
     return ml::run_render(ra);
   } catch (const ml::Error& e) {

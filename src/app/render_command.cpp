@@ -23,6 +23,7 @@
 #include "render/checkpoint.h"
 #include "render/interrupt.h"
 #include "render/regions.h"
+#include "render/render_setup.h"
 #include "render/render_loop.h"
 
 namespace ml {
@@ -94,44 +95,6 @@ void add_render_options(CLI::App& app, RenderArgs& a) {
 
 namespace {
 
-std::pair<std::string, std::string> split_define(const std::string& d, const char* what) {
-  auto eq = d.find('=');
-  if (eq == std::string::npos || eq == 0) fail("{} '{}' is not of the form name=value", what, d);
-  return {d.substr(0, eq), d.substr(eq + 1)};
-}
-
-Scene load(const std::string& path, const std::vector<std::string>& defines) {
-  LoadOptions lo;
-  for (const auto& d : defines) {
-    auto [k, v] = split_define(d, "-D");
-    lo.defines[k] = v;
-  }
-  if (path.empty()) {
-    if (!defines.empty()) fail("-D given but there is no scene file (the built-in scene has no parameters)");
-    return builtin_cornell_box();
-  }
-  return load_scene(path, lo);
-}
-
-// --width / --height (> 0) override the scene's film; refuses films of more than 2^26 pixels.
-void apply_film_size(Scene& scene, int width, int height) {
-  if (width > 0) scene.film.width = width;
-  if (height > 0) scene.film.height = height;
-  if (int64_t(scene.film.width) * scene.film.height > (int64_t(1) << 26))
-    fail("film {}x{} is too large (at most 2^26 pixels)", scene.film.width, scene.film.height);
-}
-
-// Mitsuba integrator types -> our methods.
-std::string method_for_scene_integrator(const std::string& type, Warnings& w) {
-  if (type == "vpl") return "ir";  // Mitsuba's instant radiosity integrator
-  if (type == "path" || type == "volpath" || type == "volpath_simple" || type == "direct") {
-    if (type != "path") w.add("scene integrator '{}' rendered with the reference path tracer ('path')", type);
-    return "path";
-  }
-  w.add("scene integrator '{}' is not a method here; using the reference path tracer ('path')", type);
-  return "path";
-}
-
 // What the image depends on, for checkpoint fingerprints: the scene file's bytes and every
 // option that changes a pass (not threads, outputs or verbosity).
 uint64_t render_fingerprint(const RenderArgs& a, const std::string& method, int total_spp) {
@@ -180,28 +143,8 @@ int run_render(const RenderArgs& a) {
     AtomicFile::check_writable(a.vpl_points, "--vpl-points");
   }
 
-  Timer t_load;
-  Scene scene = load(a.scene, a.defines);
-  apply_film_size(scene, a.width, a.height);
-  stats.add_seconds("load", t_load.seconds());
-  Timer t_build;
-  scene.build();
-  stats.add_seconds("bvh", t_build.seconds());
-
-  // The method and its parameters: the scene's <integrator> unless the command line says otherwise.
-  // (Its warnings only matter when the scene's integrator is what renders.)
-  Warnings mapping;
-  std::string scene_method = method_for_scene_integrator(scene.integrator.type, mapping);
-  if (a.method.empty() || a.method == scene_method)
-    for (const auto& w : mapping.list()) scene.warnings.add("{}", w);
-  // A stage named without a method: the scene's many-light method, else the `ir` preset.
-  const bool stage_given = !a.generator.empty() || !a.kernel.empty() || !a.evaluator.empty() || !a.compensation.empty();
-  std::string method = !a.method.empty() ? a.method : (stage_given && scene_method == "path" ? "ir" : scene_method);
+  // The command line's method parameters; prepare_render puts the scene's <integrator> under them.
   ParamSet params;
-  if (method == scene_method) {
-    std::string origin = fmt::format("{} <integrator type=\"{}\">", scene.source, scene.integrator.type);
-    for (const auto& [k, v] : scene.integrator.params) params.set(k, v, origin);
-  }
   if (a.max_depth != -2) params.set("max_depth", std::to_string(a.max_depth), "--max-depth");
   if (!a.vpls.empty()) params.set("vpls", a.vpls, "--vpls");
   if (!a.clamp.empty()) params.set("clamp", a.clamp, "--clamp");
@@ -214,41 +157,28 @@ int run_render(const RenderArgs& a) {
   if (!a.evaluator.empty()) params.set("evaluator", a.evaluator, "--evaluator");
   if (!a.compensation.empty()) params.set("compensation", a.compensation, "--compensation");
   for (const auto& p : a.params) {
-    auto [k, v] = split_define(p, "-p");
+    auto [k, v] = split_name_value(p, "-p");
     params.set(k, v, "-p");
   }
-  std::unique_ptr<Integrator> integrator = create_integrator(method, params);
-  auto* many_light = dynamic_cast<ManyLightIntegrator*>(integrator.get());
+  const bool stage_given = !a.generator.empty() || !a.kernel.empty() || !a.evaluator.empty() || !a.compensation.empty();
+  std::unique_ptr<RenderSetup> setup =
+      prepare_render(RenderSetupRequest{a.scene, a.defines, a.width, a.height, a.method, stage_given, std::move(params),
+                                        a.spp, a.seed, a.time_limit, a.memory_limit},
+                     stats);
+  Scene& scene = setup->scene;
+  const std::string& method = setup->method;
+  Integrator* integrator = setup->integrator.get();
+  ManyLightIntegrator* many_light = setup->many_light;
   if (!a.vpl_points.empty()) {
     if (!many_light) fail("--vpl-points: method '{}' makes no VPLs (give a many-light method or stage)", method);
     many_light->keep_first_pass_vpls();
-  }
-  for (const auto& name : params.unused()) {
-    if (params.origin(name).rfind("-", 0) == 0)  // given on the command line
-      fail("{}: method '{}' has no parameter '{}'", params.origin(name), method, name);
-    scene.warnings.add("{}: parameter '{}' is not used by method '{}'", params.origin(name), name, method);
   }
 
   for (const auto& w : scene.warnings.list()) std::fprintf(stderr, "manylight: warning: %s\n", w.c_str());
   if (a.verbose) std::fprintf(stderr, "%s%s\n", scene.to_string().c_str(), integrator->to_string().c_str());
 
-  // Refuse what cannot fit before allocating it: 10^7 VPLs once grew past 3.7 GB silently.
-  {
-    const double limit = a.memory_limit.empty() ? 0.8 * double(physical_memory_bytes())
-                                                : double(parse_byte_size(a.memory_limit, "--memory-limit"));
-    std::string what;
-    const double need = integrator->memory_estimate(scene, what) +
-                        double(sizeof(Film::Pixel)) * scene.film.width * scene.film.height;
-    if (limit > 0 && need > limit)
-      fail("the render needs about {} ({}), more than {} {}; lower --vpls or the film size, or raise --memory-limit",
-           format_bytes(need), what, a.memory_limit.empty() ? "80% of this machine's memory," : "--memory-limit",
-           format_bytes(limit));
-    if (a.verbose && !what.empty()) std::fprintf(stderr, "memory estimate: %s (%s)\n", format_bytes(need).c_str(), what.c_str());
-  }
-  RenderOptions opt;
-  opt.spp = integrator->total_spp(a.spp > 0 ? a.spp : scene.spp, a.spp > 0);
-  opt.seed = a.seed;
-  opt.time_limit = a.time_limit;
+  if (a.verbose && !setup->memory_note.empty()) std::fprintf(stderr, "memory estimate: %s\n", setup->memory_note.c_str());
+  RenderOptions& opt = setup->options;
   opt.progress = !a.quiet && ::isatty(2);
   opt.checkpoint = a.checkpoint;
   opt.checkpoint_every = a.checkpoint_every;
@@ -304,7 +234,7 @@ int run_render(const RenderArgs& a) {
 }
 
 int run_info(const std::string& path, const std::vector<std::string>& defines) {
-  Scene scene = load(path, defines);
+  Scene scene = load_scene_with_defines(path, defines);
   scene.build();
   for (const auto& w : scene.warnings.list()) std::printf("warning: %s\n", w.c_str());
   std::printf("%s", scene.to_string().c_str());
@@ -313,7 +243,7 @@ int run_info(const std::string& path, const std::vector<std::string>& defines) {
 
 int run_regions(const std::string& path, const std::vector<std::string>& defines, int width, int height,
                 float corner_radius, const std::string& output) {
-  Scene scene = load(path, defines);
+  Scene scene = load_scene_with_defines(path, defines);
   apply_film_size(scene, width, height);
   scene.build();
   RegionOptions o;

@@ -29,6 +29,8 @@ void write_image(const std::string& path, const Image& img, float exposure = 0.f
 // folder) before any work is done.
 void check_image_output(const std::string& path);
 class AtomicFile;
+// The image as PNG bytes (sRGB, clipped, times 2^exposure); `what` names it in errors.
+std::vector<unsigned char> encode_png(const std::string& what, const Image& img, float exposure = 0.f);
 // The image encoded by file.target()'s extension into the atomic file (not yet committed).
 void write_image_to(AtomicFile& file, const Image& img, float exposure = 0.f);
 

@@ -519,6 +519,8 @@ Image read_stb(const std::string& path, const std::string& ext, bool srgb_8bit) 
   return img;
 }
 
+}  // namespace
+
 std::vector<unsigned char> encode_png(const std::string& path, const Image& img, float exposure) {
   const float mult = std::exp2(exposure);
   std::vector<unsigned char> rgb(size_t(img.width) * size_t(img.height) * 3);
@@ -540,7 +542,6 @@ std::vector<unsigned char> encode_png(const std::string& path, const Image& img,
   return out;
 }
 
-}  // namespace
 
 Image read_image(const std::string& path, bool srgb_8bit) {
   const std::string ext = lower_extension(path);

@@ -3,6 +3,7 @@
 // gives the same image bit for bit whatever the thread count. Pass-based rendering is what
 // progressive many-light methods need too (a fresh VPL set per pass, §4 of the report).
 #pragma once
+#include <atomic>
 #include <functional>
 #include <memory>
 #include <string>
@@ -26,6 +27,11 @@ struct RenderOptions {
   double checkpoint_every = 60;
   uint64_t fingerprint = 0;
   const struct Checkpoint* resume = nullptr;
+  // For callers that embed the renderer (the Python module): told the render's fraction done
+  // (0..1) after each tile, from worker threads; and a stop request of their own, seen like
+  // SIGINT (the render ends after the pass it is rendering).
+  std::function<void(double)> on_progress;
+  const std::atomic<bool>* stop = nullptr;
 };
 
 // Called after each finished tile with the fraction of the current pass that is done.

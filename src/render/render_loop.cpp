@@ -41,7 +41,7 @@ RenderOutput render_scene(const Scene& scene, Integrator& integrator, const Rend
   const int first_pass = pass;
   for (;; ++pass) {
     // A stop request (SIGINT / SIGTERM) ends the render after a whole pass: at least one.
-    if (pass > first_pass && stop_requested()) {
+    if (pass > first_pass && (stop_requested() || (opt.stop && opt.stop->load()))) {
       out.interrupted = true;
       break;
     }
@@ -59,7 +59,11 @@ RenderOutput render_scene(const Scene& scene, Integrator& integrator, const Rend
     const double before = timed ? std::min(1.0, elapsed() / opt.time_limit) : double(done_spp) / opt.spp;
     const double share = timed ? 0.0 : double(spp) / opt.spp;
     integrator.render_pass(scene, opt, pass, done_spp, spp, film, stats,
-                           [&](double f) { bar.update(timed ? std::min(1.0, elapsed() / opt.time_limit) : before + share * f); });
+                           [&](double f) {
+                             const double done = timed ? std::min(1.0, elapsed() / opt.time_limit) : before + share * f;
+                             bar.update(done);
+                             if (opt.on_progress) opt.on_progress(done);
+                           });
     last_pass_seconds = pass_timer.seconds();
     done_spp += spp;
     double err = -1;
