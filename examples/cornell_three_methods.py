@@ -37,7 +37,8 @@ ml.write_image(out / "regions.exr", ml.regions(**size))
 methods = {
     "path tracer": dict(method="path"),
     "instant radiosity, clamping 0.1": dict(method="ir", params={"vpls": 100, "clamping": 0.1}),
-    "lightcuts, 10^4 VPLs": dict(method="lightcuts", params={"vpls": 10000, "clamping": 0.05}),
+    # A time limit always renders one whole pass: keep Lightcuts' pass short enough for the budget.
+    "lightcuts": dict(method="lightcuts", params={"vpls": 1000 if quick else 10000, "clamping": 0.05}),
 }
 runs = []
 for label, options in methods.items():

@@ -90,7 +90,6 @@ RenderSetupRequest make_request(const RenderKwargs& k) {
   }
   r.seed = k.seed;
   if (!k.method.is_none()) r.method = py::str(k.method);
-  if (!k.memory_limit.is_none()) r.memory_limit = py::str(k.memory_limit);
   if (!k.max_depth.is_none()) r.params.set("max_depth", std::to_string(k.max_depth.cast<int>()), "--max-depth");
   const std::pair<const char*, const py::object*> stages[] = {
       {"generator", &k.generator}, {"kernel", &k.kernel}, {"evaluator", &k.evaluator}, {"compensation", &k.compensation}};
@@ -188,6 +187,7 @@ void run_watched(const std::function<void(const std::atomic<bool>&, std::atomic<
 RenderResult render_result(const RenderKwargs& k, bool keep_vpls, const py::object& reference_obj,
                            const py::object& progress) {
   RenderSetupRequest request = make_request(k);
+  const std::string memory_limit = k.memory_limit.is_none() ? std::string() : std::string(py::str(k.memory_limit));
   Image reference;
   const bool has_reference = !reference_obj.is_none();
   if (has_reference)
@@ -203,6 +203,7 @@ RenderResult render_result(const RenderKwargs& k, bool keep_vpls, const py::obje
         Timer total;
         set_thread_count(threads);
         setup = prepare_render(std::move(request), stats);
+        check_render_memory(*setup, memory_limit);
         if (keep_vpls) {
           if (!setup->many_light)
             fail("vpls: method '{}' makes no VPLs (give a many-light method or stage)", setup->method);
@@ -237,6 +238,7 @@ RenderResult render_result(const RenderKwargs& k, bool keep_vpls, const py::obje
 
 py::array vpls_of_pass(const RenderKwargs& k, int pass) {
   RenderSetupRequest request = make_request(k);
+  const std::string memory_limit = k.memory_limit.is_none() ? std::string() : std::string(py::str(k.memory_limit));
   if (pass < 0) fail("pass_index: {} is negative", pass);
   std::vector<VPL> vpls;
   std::atomic<bool> stop{false};
@@ -246,6 +248,7 @@ py::array vpls_of_pass(const RenderKwargs& k, int pass) {
         set_thread_count(threads);
         RenderStats stats;
         auto setup = prepare_render(std::move(request), stats);
+        check_render_memory(*setup, memory_limit);
         if (!setup->many_light)
           fail("vpls: method '{}' makes no VPLs (give a many-light method or stage)", setup->method);
         uint64_t rays = 0;

@@ -163,7 +163,7 @@ int run_render(const RenderArgs& a) {
   const bool stage_given = !a.generator.empty() || !a.kernel.empty() || !a.evaluator.empty() || !a.compensation.empty();
   std::unique_ptr<RenderSetup> setup =
       prepare_render(RenderSetupRequest{a.scene, a.defines, a.width, a.height, a.method, stage_given, std::move(params),
-                                        a.spp, a.seed, a.time_limit, a.memory_limit},
+                                        a.spp, a.seed, a.time_limit},
                      stats);
   Scene& scene = setup->scene;
   const std::string& method = setup->method;
@@ -177,7 +177,8 @@ int run_render(const RenderArgs& a) {
   for (const auto& w : scene.warnings.list()) std::fprintf(stderr, "manylight: warning: %s\n", w.c_str());
   if (a.verbose) std::fprintf(stderr, "%s%s\n", scene.to_string().c_str(), integrator->to_string().c_str());
 
-  if (a.verbose && !setup->memory_note.empty()) std::fprintf(stderr, "memory estimate: %s\n", setup->memory_note.c_str());
+  const std::string memory = check_render_memory(*setup, a.memory_limit);
+  if (a.verbose && !memory.empty()) std::fprintf(stderr, "memory estimate: %s\n", memory.c_str());
   RenderOptions& opt = setup->options;
   opt.progress = !a.quiet && ::isatty(2);
   opt.checkpoint = a.checkpoint;

@@ -92,22 +92,24 @@ std::unique_ptr<RenderSetup> prepare_render(RenderSetupRequest req, RenderStats&
     scene.warnings.add("{}: parameter '{}' is not used by method '{}'", params.origin(name), name, method);
   }
 
-  // Refuse what cannot fit before allocating it: 10^7 VPLs once grew past 3.7 GB silently.
-  const double limit = req.memory_limit.empty() ? 0.8 * double(physical_memory_bytes())
-                                                : double(parse_byte_size(req.memory_limit, "--memory-limit"));
-  std::string what;
-  const double need = setup->integrator->memory_estimate(scene, what) +
-                      double(sizeof(Film::Pixel)) * scene.film.width * scene.film.height;
-  if (limit > 0 && need > limit)
-    fail("the render needs about {} ({}), more than {} {}; lower --vpls or the film size, or raise --memory-limit",
-         format_bytes(need), what, req.memory_limit.empty() ? "80% of this machine's memory," : "--memory-limit",
-         format_bytes(limit));
-  if (!what.empty()) setup->memory_note = fmt::format("{} ({})", format_bytes(need), what);
-
   setup->options.spp = setup->integrator->total_spp(req.spp > 0 ? req.spp : scene.spp, req.spp > 0);
   setup->options.seed = req.seed;
   setup->options.time_limit = req.time_limit;
   return setup;
+}
+
+std::string check_render_memory(const RenderSetup& setup, const std::string& memory_limit) {
+  // Refuse what cannot fit before allocating it: 10^7 VPLs once grew past 3.7 GB silently.
+  const double limit = memory_limit.empty() ? 0.8 * double(physical_memory_bytes())
+                                            : double(parse_byte_size(memory_limit, "--memory-limit"));
+  std::string what;
+  const double need = setup.integrator->memory_estimate(setup.scene, what) +
+                      double(sizeof(Film::Pixel)) * setup.scene.film.width * setup.scene.film.height;
+  if (limit > 0 && need > limit)
+    fail("the render needs about {} ({}), more than {} {}; lower --vpls or the film size, or raise --memory-limit",
+         format_bytes(need), what, memory_limit.empty() ? "80% of this machine's memory," : "--memory-limit",
+         format_bytes(limit));
+  return what.empty() ? std::string() : fmt::format("{} ({})", format_bytes(need), what);
 }
 
 }  // namespace ml

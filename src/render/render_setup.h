@@ -2,7 +2,7 @@
 // module (python/manylight_module.cpp) so that the same options behave the same in both: load
 // the scene with its -D defines, apply the film size, build it, choose the method (the
 // scene's <integrator> under the caller's parameters), create the integrator, refuse unused
-// caller parameters and renders that cannot fit in memory, and fill the render options.
+// caller parameters, fill the render options; and refuse renders that cannot fit in memory.
 #pragma once
 #include <memory>
 #include <string>
@@ -38,7 +38,6 @@ struct RenderSetupRequest {
   int spp = -1;  // > 0: samples per pixel (else the scene's sampler)
   uint64_t seed = 0;
   double time_limit = 0;
-  std::string memory_limit;  // empty: 80% of the machine's memory
 };
 
 struct RenderSetup {
@@ -48,7 +47,6 @@ struct RenderSetup {
   std::unique_ptr<Integrator> integrator;
   ManyLightIntegrator* many_light = nullptr;  // the integrator when it makes VPLs
   RenderOptions options;                      // spp, seed, time_limit (the caller adds the rest)
-  std::string memory_note;                    // "1.2 MB (VPL records ...)", for --verbose
 };
 
 // Loads and builds the scene (adding "load" and "bvh" seconds to `stats`) and prepares the
@@ -56,5 +54,9 @@ struct RenderSetup {
 // method mapping's) are in setup->scene.warnings, for the caller to print. On the heap: the
 // integrator may keep pointers into the built scene, which therefore never moves.
 std::unique_ptr<RenderSetup> prepare_render(RenderSetupRequest request, RenderStats& stats);
+// Refuses, before anything is allocated, a render whose estimate exceeds `memory_limit` (e.g.
+// "8G"; empty: 80% of the machine's memory), saying what the memory is for. Returns the
+// estimate ("1.2 MB (VPL records ...)"; empty when the method says nothing), for --verbose.
+std::string check_render_memory(const RenderSetup& setup, const std::string& memory_limit);
 
 }  // namespace ml

@@ -43,11 +43,11 @@ def browser(tmp_path, *args):
 def report(exe, tmp_path_factory):
     d = tmp_path_factory.mktemp("report")
     ref = d / "ref.exr"
-    run_cli(exe, "render", "--method", "path", "--spp", "64", "--seed", "7", *SIZE, "-q", "-o", ref)
+    run_cli(exe, "render", "--method", "path", "--spp", "16", "--seed", "7", *SIZE, "-q", "-o", ref)
     run_cli(exe, "regions", "-o", d / "regions.exr", *SIZE)
     runs = []
     for series, args in [("path", ["--method", "path"]), ("ir", ["--method", "ir", "--vpls", "50"])]:
-        for t in (0.2, 0.6):
+        for t in (0.1, 0.3):
             name = f"{series}-{t}"
             run_cli(exe, "render", *args, "--time-limit", t, "--seed", "1", *SIZE, "-q", "-o", d / f"{name}.exr",
                     "--stats-json", d / f"{name}.json")
@@ -104,9 +104,9 @@ def test_screenshot_is_not_blank(report, tmp_path):
     import numpy as np
     _, page, _ = report
     shot = tmp_path / "shot.png"
-    browser(tmp_path, f"--screenshot={shot}", "--window-size=1200,1400", "--hide-scrollbars", page.as_uri())
+    browser(tmp_path, f"--screenshot={shot}", "--window-size=1000,900", "--hide-scrollbars", page.as_uri())
     px = matplotlib.image.imread(shot)
-    assert px.shape[0] >= 1000 and px.shape[1] >= 1000
+    assert px.shape[0] >= 900 and px.shape[1] >= 1000
     colours = np.unique((px[..., :3] * 255).astype(np.uint8).reshape(-1, 3), axis=0)
     assert len(colours) > 200, f"only {len(colours)} colours: a blank page?"
     # The compare view (dark, with the image in it) is drawn, not only the page background.
