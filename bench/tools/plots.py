@@ -19,10 +19,6 @@ import re
 import sys
 from collections import OrderedDict
 
-import matplotlib
-matplotlib.use("Agg")  # no display: files only
-import matplotlib.pyplot as plt  # noqa: E402
-
 
 class InputError(Exception):
     pass
@@ -85,6 +81,9 @@ def lights_series(paths, pattern):
 def plot(series, xlabel, ylabel, title, output):
     if not series:
         raise InputError("nothing to plot: no run with a positive time and value")
+    import matplotlib  # here, after the input is read: a bad file is refused at once
+    matplotlib.use("Agg")  # no display: files only
+    import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(7, 4.5), dpi=110)
     for name, points in series.items():
         points.sort()

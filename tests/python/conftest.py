@@ -1,9 +1,9 @@
 """Shared fixtures of the Python tests (run by CTest: tests/python/CMakeLists.txt).
 
 MANYLIGHT_EXE names the command-line binary of the same build, PYTHONPATH holds the module.
-In the ASan+UBSan build the interpreter runs with LD_PRELOAD=libasan and detect_leaks=0
-(CPython itself is not instrumented and keeps memory until exit); the browser is started
-without that preload.
+In the ASan+UBSan build the interpreter runs with LD_PRELOAD=libasan.so:libstdc++.so and
+detect_leaks=0 (CPython itself is not instrumented and keeps memory until exit); the browser
+is started without that preload.
 """
 import os
 import subprocess
