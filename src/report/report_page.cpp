@@ -186,7 +186,8 @@ function drawCrops() {
 }
 
 // Self-check for the browser test: every image decoded at the film size, every crop drawn
-// with non-uniform pixels, the table's cells as read back from the DOM.
+// with non-uniform pixels, the table's cells as read back from the DOM, a zoom on one view
+// followed by all, the reset, and flip.
 async function selfCheck() {
   const all = [...document.images, ...Object.values(sources)];
   const failed = [];
@@ -203,14 +204,36 @@ async function selfCheck() {
     if (hi > lo) cropsDrawn++;
   }
   const table = [...document.querySelectorAll('#stats-table tr')].map((tr) => [...tr.children].map((td) => td.textContent));
+  // Zoom on one view: every view must show the same image point at its centre, at the same zoom.
+  const first = views[0].el, r = first.getBoundingClientRect();
+  first.dispatchEvent(new WheelEvent('wheel', { deltaY: -100, clientX: r.left + r.width / 4, clientY: r.top + r.height / 4, cancelable: true }));
+  const centres = views.map((v) => {
+    const m = new DOMMatrix(getComputedStyle(v.el.querySelector('img')).transform);
+    return [(v.el.clientWidth / 2 - m.e) / m.a, (v.el.clientHeight / 2 - m.f) / m.a];
+  });
+  const zoomSynced = state.zoom === 1.25 && state.cx !== W / 2 &&
+    centres.every((c) => Math.abs(c[0] - state.cx) < 1e-3 && Math.abs(c[1] - state.cy) < 1e-3);
+  first.dispatchEvent(new MouseEvent('dblclick'));
+  const resetWorks = state.zoom === 1 && state.cx === W / 2 && state.cy === H / 2;
+  // Flip shows B, then A again.
+  document.querySelector('input[name=mode][value=flip]').checked = true;
+  updateCompare();
+  flip();
+  const showsB = layerA.style.visibility === 'hidden';
+  flip();
+  const flipWorks = showsB && layerA.style.visibility === 'visible';
+  document.querySelector('input[name=mode][value=swipe]').checked = true;
+  updateCompare();
   const result = {
     images: all.length, decoded, failed, expected_images: data.images.length,
     crops: canvases.length, crops_drawn: cropsDrawn, table,
     plot_points: document.querySelectorAll('#plot circle').length,
+    views: views.length, zoom_synced: zoomSynced, reset_works: resetWorks, flip_works: flipWorks,
   };
   const el = document.getElementById('selfcheck');
   el.textContent = JSON.stringify(result);
-  el.dataset.status = failed.length === 0 && decoded === all.length && cropsDrawn === canvases.length ? 'ok' : 'fail';
+  el.dataset.status = failed.length === 0 && decoded === all.length && cropsDrawn === canvases.length &&
+    zoomSynced && resetWorks && flipWorks ? 'ok' : 'fail';
 }
 selfCheck();
 )JS";

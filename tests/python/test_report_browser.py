@@ -1,6 +1,7 @@
 """`manylight report` in a real browser: headless Chromium loads the page; the page's own
 script writes what it found into the DOM (#selfcheck: every image decoded at the film size,
-every crop drawn with non-uniform pixels, the table's cells read back); this test checks those
+every crop drawn with non-uniform pixels, the table's cells read back, a wheel zoom on one
+view followed by every view, the reset, flip); this test checks those
 against the inputs (relMSE as `manylight compare` prints it, times from the stats JSON), and
 that a screenshot of the page is not blank. Chromium absent: skipped with the reason, except
 under CI (CI=true), which installs it and where the test must run."""
@@ -84,6 +85,8 @@ def test_browser_decodes_every_image_and_shows_the_input_numbers(exe, report, tm
     # The corners' crop (the built-in Cornell box has no glossy pixels) and the --crop, by 5 images.
     assert check["crops"] == check["crops_drawn"] == 2 * 5
     assert check["plot_points"] == 4
+    # A wheel zoom on one view moved every view (5 images, 4 maps, the compare view); reset, flip.
+    assert check["views"] == 10 and check["zoom_synced"] and check["reset_works"] and check["flip_works"]
     header, rows = check["table"][0], {r[0]: r for r in check["table"][1:]}
     col = {name: i for i, name in enumerate(header)}
     for r in runs:
