@@ -12,6 +12,8 @@ packages=(
   zlib1g-dev
   clang libfuzzer-14-dev
   libopenmpi-dev openmpi-bin
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
+  chromium
 )
 SUDO=""
 if [ "$(id -u)" != 0 ]; then SUDO=sudo; fi

@@ -6,6 +6,7 @@
 //   manylight convert scene.pbrt -o scene.xml       any scene as Mitsuba XML (+ PLY meshes)
 //   manylight merge part*.exr -o final.exr   joins the parts of --pixel-bounds / --passes-range
 //   mpirun -np N manylight render ...        one render across N ranks (render/distributed_render.h)
+//   manylight report a.exr b.exr --reference ref.exr -o page.html       HTML comparison page
 #include <unistd.h>
 
 #include <chrono>
@@ -19,6 +20,7 @@
 #include "app/compare_command.h"
 #include "app/merge_command.h"
 #include "app/render_command.h"
+#include "app/report_command.h"
 #include "core/error.h"
 #include "render/comm.h"
 
@@ -93,6 +95,9 @@ int main(int argc, char** argv) {
   merge->add_option("parts", merge_parts, "part files (EXR) of one job")->required()->check(CLI::ExistingFile);
   merge->add_option("-o,--output", merge_out, "output image(s), format by extension")->required();
   merge->add_option("--exposure", merge_exposure, "exposure (stops) for PNG output");
+  ml::ReportArgs report_args;
+  CLI::App* report = app.add_subcommand("report", "one self-contained HTML page comparing images with a reference");
+  ml::add_report_options(*report, report_args);
 
   try {
     app.parse(argc, argv);
@@ -106,6 +111,7 @@ int main(int argc, char** argv) {
     if (*convert) return ml::run_convert(conv_scene, conv_defines, conv_out);
     if (*methods) return ml::run_methods();
     if (*merge) return ml::run_merge(merge_parts, merge_out, merge_exposure);
+    if (*report) return ml::run_report(report_args);
     // No subcommand: render the built-in scene with defaults.
     return ml::run_render(ra);
   } catch (const ml::JobStopped& e) {
