@@ -718,3 +718,22 @@ TEST(Cli, RendersEveryMitsubaSceneTiny) {
     }
   }
 }
+
+TEST(Cli, SamplerOptionReachesTheImageAndBadNamesAreErrors) {
+  fs::path d = temp_dir("sampler");
+  std::string base = "render --spp 4 --width 16 --height 16 --seed 3 -q ";
+  ASSERT_EQ(run(base + "--sampler independent -o " + (d / "i.pfm").string()).code, 0);
+  ASSERT_EQ(run(base + "--sampler sobol -o " + (d / "s.pfm").string()).code, 0);
+  ASSERT_EQ(run(base + "-o " + (d / "default.pfm").string()).code, 0);
+  auto bytes = [&](const char* f) {
+    std::ifstream in(d / f, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), {});
+  };
+  EXPECT_NE(bytes("i.pfm"), bytes("s.pfm"));
+  EXPECT_EQ(bytes("default.pfm"), bytes("s.pfm")) << "the default sampler is sobol";
+  Result bad = run(base + "--sampler halton -o " + (d / "h.pfm").string());
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.output.find("--sampler"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("halton"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(d / "h.pfm"));
+}

@@ -7,7 +7,7 @@
 
 #include "core/error.h"
 #include "core/params.h"
-#include "core/rng.h"
+#include "core/sampler.h"
 #include "core/sampling.h"
 #include "core/transform.h"
 

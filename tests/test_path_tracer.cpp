@@ -178,3 +178,22 @@ TEST(PathTracer, BadParametersAreErrors) {
   ParamSet q;
   EXPECT_THROW(create_integrator("no-such-method", q), Error);
 }
+
+TEST(PathTracer, SqrtRouletteIsUnbiasedAndBadValuesAreErrors) {
+  // Cycles' survival probability sqrt(throughput), from the first vertex: the analytic sphere
+  // (mean 1, where most of the radiance is many bounces deep) still comes out right.
+  Scene s = furnace_sphere(16);
+  ParamSet p;
+  p.set("rr_survival", "sqrt", "test");
+  p.set("rr_depth", "1", "test");
+  PathTracer pt(p);
+  EXPECT_NE(pt.to_string().find("rr_survival sqrt"), std::string::npos) << pt.to_string();
+  RenderOptions opt;
+  opt.spp = 256;
+  RenderStats stats;
+  RGB mean = render_scene(s, pt, opt, stats).image.mean();
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(mean[c], 1.0f, 0.03f) << c;
+  ParamSet bad;
+  bad.set("rr_survival", "cubic", "test");
+  EXPECT_THROW(PathTracer{bad}, Error);
+}

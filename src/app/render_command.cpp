@@ -40,6 +40,9 @@ void add_render_options(CLI::App& app, RenderArgs& a) {
                    ? std::string("the seed must be a non-negative integer, not '" + s + "'")
                    : std::string();
       });
+  app.add_option("--sampler", a.sampler,
+                 "numbers for pixel samples and light paths: sobol (Owen-scrambled Sobol', the default) or "
+                 "independent (PCG32)");
   app.add_option("-t,--threads", a.threads, "worker threads (0 = all cores)")->check(CLI::Range(0, 4096));
   app.add_option("--width", a.width, "film width in pixels (overrides the scene)")->check(CLI::Range(1, 16384));
   app.add_option("--height", a.height, "film height in pixels (overrides the scene)")->check(CLI::Range(1, 16384));
@@ -139,6 +142,7 @@ uint64_t render_fingerprint(const RenderArgs& a, const std::string& method, int 
   if (!a.scene.empty())
     text += fmt::format("scene_bytes={:016x}\n",
                         fingerprint_of(read_regular_file(a.scene, kMaxSceneTextBytes, "scene file")));
+  text += fmt::format("sampler={}\n", a.sampler);
   text += fmt::format("method={}\nspp={}\nseed={}\nwidth={}\nheight={}\nmax_depth={}\ntime_limit={}\n", method,
                       total_spp, a.seed, a.width, a.height, a.max_depth, a.time_limit);
   for (const auto& d : a.defines) text += "D " + d + "\n";
@@ -156,6 +160,7 @@ int run_render(const RenderArgs& a) {
   RenderStats stats;
   set_thread_count(a.threads);
   install_interrupt_handlers();
+  const SamplerKind sampler = parse_sampler_kind(a.sampler, "--sampler");
   // Every output is checked before any work: a bad path fails now, not after the render.
   std::vector<std::string> outputs = a.outputs;
   if (outputs.empty()) outputs = {"manylight.exr", "manylight.png"};
@@ -248,6 +253,7 @@ int run_render(const RenderArgs& a) {
   RenderOptions opt;
   opt.spp = integrator->total_spp(a.spp > 0 ? a.spp : scene.spp, a.spp > 0);
   opt.seed = a.seed;
+  opt.sampler = sampler;
   opt.time_limit = a.time_limit;
   opt.progress = !a.quiet && ::isatty(2);
   opt.checkpoint = a.checkpoint;

@@ -70,19 +70,4 @@ class PCG32 {
   uint64_t state_, inc_;
 };
 
-// The per-sample random source handed to integrators.
-class Sampler {
- public:
-  Sampler(uint64_t seed, uint64_t stream) : rng_(stream, seed) {}
-  float next_1d() { return rng_.next_float(); }
-  Vec2 next_2d() {
-    float a = rng_.next_float();
-    return {a, rng_.next_float()};
-  }
-  PCG32& rng() { return rng_; }
-
- private:
-  PCG32 rng_;
-};
-
 }  // namespace ml

@@ -117,8 +117,9 @@ double ManyLightIntegrator::memory_estimate(const Scene& scene, std::string& wha
   return vpl + kernel + evaluator;
 }
 
-VPLSet ManyLightIntegrator::generate(const Scene& scene, uint64_t seed, int pass, uint64_t& rays) const {
-  return generator_->generate(scene, GenerateContext{seed, pass, max_depth_, direct_as_vpls_}, rays);
+VPLSet ManyLightIntegrator::generate(const Scene& scene, uint64_t seed, int pass, uint64_t& rays,
+                                     SamplerKind sampler) const {
+  return generator_->generate(scene, GenerateContext{seed, pass, max_depth_, direct_as_vpls_, sampler}, rays);
 }
 
 bool ManyLightIntegrator::trace(const Scene& scene, const Ray& camera_ray, Sampler& sampler, LocalCounts& counts,
@@ -215,7 +216,7 @@ void ManyLightIntegrator::render_pass(const Scene& scene, const RenderOptions& o
   Timer t_gen;
   uint64_t rays = 0;
   progress_stage("generating VPLs");
-  VPLSet set = generate(scene, opt.seed, pass, rays);
+  VPLSet set = generate(scene, opt.seed, pass, rays, opt.sampler);
   const double gen_seconds = t_gen.seconds();
   stats.add_seconds("vpl_generation", gen_seconds);
   stats.closest_rays += rays;

@@ -52,7 +52,8 @@ class ManyLightIntegrator final : public Integrator, private ReceiverShading {
   double memory_estimate(const Scene& scene, std::string& what) const override;
 
   // The VPL set of pass `pass` (exposed for tests and benchmarks).
-  VPLSet generate(const Scene& scene, uint64_t seed, int pass, uint64_t& rays) const;
+  VPLSet generate(const Scene& scene, uint64_t seed, int pass, uint64_t& rays,
+                  SamplerKind sampler = SamplerKind::Independent) const;
   // Keep a copy of the first rendered pass's VPLs (the --vpl-points debug view).
   void keep_first_pass_vpls() { keep_first_pass_ = true; }
   const std::vector<VPL>& first_pass_vpls() const { return first_pass_vpls_; }

@@ -1,5 +1,7 @@
 #include "integrators/path_tracer.h"
 
+#include <cmath>
+
 #include <fmt/format.h>
 
 #include "core/error.h"
@@ -12,6 +14,10 @@ PathTracer::PathTracer(const ParamSet& params)
     : max_depth_(params.get_int("max_depth", -1)),
       rr_depth_(params.get_int("rr_depth", 5)),
       hide_emitters_(params.get_bool("hide_emitters", false)) {
+  const std::string rr = params.get_string("rr_survival", "throughput");
+  if (rr != "throughput" && rr != "sqrt")
+    fail("{}: parameter 'rr_survival' must be 'throughput' or 'sqrt', not '{}'", params.origin("rr_survival"), rr);
+  rr_sqrt_ = rr == "sqrt";
   std::string ls = params.get_string("light_sampler", "power");
   if (ls != "power" && ls != "stochastic-lightcuts")
     fail("{}: parameter 'light_sampler' must be 'power' or 'stochastic-lightcuts', not '{}'", params.origin("light_sampler"),
@@ -22,7 +28,8 @@ PathTracer::PathTracer(const ParamSet& params)
 }
 
 std::string PathTracer::to_string() const {
-  return fmt::format("path tracer (max_depth {}, rr_depth {}{}, light sampler {})", max_depth_, rr_depth_,
+  return fmt::format("path tracer (max_depth {}, rr_depth {}, rr_survival {}{}, light sampler {})", max_depth_,
+                     rr_depth_, rr_sqrt_ ? "sqrt" : "throughput",
                      hide_emitters_ ? ", emitters hidden" : "", tree_sampler_ ? tree_.to_string() : "power");
 }
 
@@ -115,7 +122,8 @@ RGB PathTracer::li(const Scene& scene, const Ray& camera_ray, Sampler& sampler, 
     if (depth >= rr_depth_) {
       // Survival by throughput, with the refraction scale removed so that paths inside glass
       // are not killed just for being dim in radiance units (pbrt-v4).
-      float q = std::min((beta * eta_scale).max_component(), 0.95f);
+      const float t = (beta * eta_scale).max_component();
+      float q = std::min(rr_sqrt_ ? std::sqrt(t) : t, 0.95f);
       if (!(q > 0.f) || sampler.next_1d() >= q) break;
       beta = beta / q;
     }

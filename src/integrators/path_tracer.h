@@ -4,13 +4,15 @@
 // roulette from depth `rr_depth`, Mitsuba's depth convention: max_depth counts path segments
 // (1 = emitters seen directly, 2 = direct illumination, -1 = unbounded).
 // Parameters: max_depth (-1), rr_depth (5), hide_emitters (false),
+//   rr_survival (throughput): Russian roulette keeps a path with probability min(t, 0.95) of its
+//   throughput t (pbrt-v4), or min(sqrt(t), 0.95) with "sqrt" (Cycles' rule: paths die later),
 //   light_sampler (power): how next-event estimation picks a light: "power" (in proportion to
 //   emitted power, the scene's LightSampler) or "stochastic-lightcuts" (a light tree descended
 //   by importance seen from the receiver, scene/light_tree_sampler.h; for many emitters).
 #pragma once
 #include <memory>
 
-#include "core/rng.h"
+#include "core/sampler.h"
 #include "render/integrator.h"
 #include "scene/light_tree_sampler.h"
 
@@ -34,6 +36,7 @@ class PathTracer final : public Integrator {
  private:
   int max_depth_, rr_depth_;
   bool hide_emitters_;
+  bool rr_sqrt_ = false;  // survival sqrt(throughput) (Cycles) rather than throughput (pbrt-v4)
   bool tree_sampler_ = false;
   LightTreeSampler tree_;
   const Scene* tree_scene_ = nullptr;

@@ -2,7 +2,7 @@
 // by power) and one BSDF sample, combined by multiple importance sampling (balance
 // heuristic). Used by many-light methods that leave direct light to NEE (§4.1 option (a)).
 #pragma once
-#include "core/rng.h"
+#include "core/sampler.h"
 #include "render/stats.h"
 #include "scene/scene.h"
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/params.h"
+#include "core/sampler.h"
 #include "render/film.h"
 #include "render/stats.h"
 #include "scene/scene.h"
@@ -18,6 +19,9 @@ namespace ml {
 struct RenderOptions {
   int spp = 16;               // samples per pixel in all
   uint64_t seed = 0;
+  // Pixel samples and light paths (core/sampler.h). The command's default is sobol; code that
+  // builds RenderOptions itself (the tests) gets independent numbers unless it asks.
+  SamplerKind sampler = SamplerKind::Independent;
   double time_limit = 0;      // > 0: keep adding passes until this many seconds are spent
   bool progress = false;      // draw a progress bar on stderr
   // Checkpoints (render/checkpoint.h): written to `checkpoint` every `checkpoint_every`

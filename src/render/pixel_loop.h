@@ -1,21 +1,23 @@
 // The loop every per-pixel integrator shares: 16x16 tiles in parallel, one Sampler per
 // (pixel, sample index) seeded from the render seed, the filter-distributed film position,
-// the camera ray, and the film update. The random numbers of sample k of pixel p depend only
-// on (seed, p, k): images are identical for any thread count and any split into passes.
+// the camera ray, and the film update. The numbers of sample k of pixel p depend only on
+// (sampler kind, seed, p, k): images are identical for any thread count and any split into
+// passes. With a QMC sampler the pixel's samples are one scrambled sequence indexed by k, its
+// first two dimensions the film position, the next two the lens.
 #pragma once
 #include <atomic>
 
 #include "core/parallel.h"
-#include "core/rng.h"
+#include "core/sampler.h"
 #include "render/integrator.h"
 
 namespace ml {
 
 inline constexpr int kTileSize = 16;
 
-inline Sampler pixel_sampler(uint64_t seed, int x, int y, int width, int sample_index) {
+inline Sampler pixel_sampler(SamplerKind kind, uint64_t seed, int x, int y, int width, int sample_index) {
   uint64_t pixel = uint64_t(y) * uint64_t(width) + uint64_t(x);
-  return Sampler(hash_combine(seed, pixel), uint64_t(sample_index));
+  return Sampler(kind, hash_combine(seed, pixel), uint64_t(sample_index));
 }
 
 // li(ray, sampler, counts) -> RGB radiance of one camera sample.
@@ -35,7 +37,7 @@ void render_pixels(const Scene& scene, const RenderOptions& opt, int first_sampl
           RGB sum;
           uint32_t n = 0;
           for (int s = first_sample; s < first_sample + spp; ++s) {
-            Sampler sampler = pixel_sampler(opt.seed, x, y, w, s);
+            Sampler sampler = pixel_sampler(opt.sampler, opt.seed, x, y, w, s);
             Vec2 off = sample_pixel_filter(scene.film, sampler.next_2d());
             Vec2 lens = sampler.next_2d();
             Ray ray = scene.camera.generate_ray(Vec2(float(x) + 0.5f + off.x, float(y) + 0.5f + off.y), lens);

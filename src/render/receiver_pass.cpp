@@ -134,7 +134,7 @@ ShadeCounts pass_per_pixel_group(const Scene& scene, const RenderOptions& opt, i
           RGB direct(0.f);
           uint32_t n = 0;
           for (int s = first_sample; s < first_sample + spp; ++s) {
-            Sampler sampler = pixel_sampler(opt.seed, x, y, w, s);
+            Sampler sampler = pixel_sampler(opt.sampler, opt.seed, x, y, w, s);
             Vec2 fp;
             Ray ray = camera_sample(scene, sampler, x, y, fp);
             ++counts.camera_rays;
@@ -200,7 +200,7 @@ ShadeCounts pass_per_image(const Scene& scene, const RenderOptions& opt, int pas
       for (size_t y = y0; y < y1; ++y)
         for (int x = 0; x < w; ++x) {
           const size_t p = y * size_t(w) + size_t(x);
-          Sampler sampler = pixel_sampler(opt.seed, x, int(y), w, s);
+          Sampler sampler = pixel_sampler(opt.sampler, opt.seed, x, int(y), w, s);
           grid.rays[p] = camera_sample(scene, sampler, x, int(y), grid.film[p]);
           ++lc.camera_rays;
           vpl_light[p] = RGB(0.f);

@@ -10,7 +10,7 @@
 #pragma once
 #include <vector>
 
-#include "core/rng.h"
+#include "core/sampler.h"
 #include "render/image_grid.h"
 #include "render/integrator.h"
 #include "render/receiver.h"

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "core/rng.h"
+#include "core/sampler.h"
 #include "manylight/evaluate/evaluator.h"
 #include "manylight/stages.h"
 #include "render/image_grid.h"

@@ -36,7 +36,7 @@
 #include <functional>
 #include <vector>
 
-#include "core/rng.h"
+#include "core/sampler.h"
 #include "render/receiver.h"
 #include "render/stats.h"
 #include "scene/scene.h"

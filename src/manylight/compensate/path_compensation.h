@@ -15,7 +15,7 @@
 //
 // Compensation restores the G bound only: a contribution clamp on the kernel stays biased.
 #pragma once
-#include "core/rng.h"
+#include "core/sampler.h"
 #include <memory>
 
 #include "manylight/compensate/compensation.h"

@@ -8,7 +8,7 @@
 
 #include "core/error.h"
 #include "core/parallel.h"
-#include "core/rng.h"
+#include "core/sampler.h"
 
 namespace ml {
 

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <string>
 
+#include "core/sampler.h"
 #include "manylight/vpl.h"
 #include "render/stats.h"
 #include "scene/scene.h"
@@ -16,6 +17,9 @@ struct GenerateContext {
   int pass = 0;                 // with the seed, fixes the set: deterministic, thread-count free
   int max_depth = -1;           // Mitsuba's path-length convention (-1: unbounded)
   bool direct_as_vpls = false;  // direct light as VPLs too (the pipeline's direct=vpl)
+  // The light paths' numbers: sobol makes the paths of a pass one scrambled low-discrepancy
+  // sequence indexed by path (quasi-random instant radiosity, §2: Keller used Halton).
+  SamplerKind sampler = SamplerKind::Independent;
 };
 
 class VPLGenerator {

@@ -8,7 +8,7 @@
 
 #include "core/error.h"
 #include "core/parallel.h"
-#include "core/rng.h"
+#include "core/sampler.h"
 #include "manylight/generate/pilot.h"
 #include "manylight/generate/primary_samples.h"
 #include "manylight/generate/random_walk.h"

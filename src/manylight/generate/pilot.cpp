@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/rng.h"
+#include "core/sampler.h"
 #include "manylight/kernel/point_vpl.h"
 
 namespace ml {

@@ -10,7 +10,7 @@
 #include <utility>
 #include <vector>
 
-#include "core/rng.h"
+#include "core/sampler.h"
 #include "core/vec.h"
 
 namespace ml {

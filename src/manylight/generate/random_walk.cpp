@@ -5,7 +5,7 @@
 
 #include "core/error.h"
 #include "core/parallel.h"
-#include "core/rng.h"
+#include "core/sampler.h"
 #include "manylight/generate/primary_samples.h"
 #include <fmt/format.h>
 
@@ -142,7 +142,7 @@ VPLSet generate_random_walk_vpls(const Scene& scene, const RandomWalkOptions& op
         BlockResult& br = blocks[first + b];
         for (size_t i = 0; i < kPathsPerBlock; ++i) {
           uint64_t path = (first + b) * kPathsPerBlock + i;
-          Sampler sampler(hash_combine(opt.seed, 0x5eed5eedULL), path);
+          Sampler sampler(opt.sampler, hash_combine(opt.seed, 0x5eed5eedULL), path);
           trace_light_path(scene, opt, sampler, br.vpls, br.rays);
           br.path_end.push_back(uint32_t(br.vpls.size()));
         }
@@ -189,7 +189,7 @@ LightPathBatch trace_light_paths(const Scene& scene, const RandomWalkOptions& op
   parallel_for(n_blocks, 1, [&](size_t b0, size_t b1) {
     for (size_t b = b0; b < b1; ++b)
       for (size_t i = b * kPathsPerBlock; i < std::min(count, (b + 1) * kPathsPerBlock); ++i) {
-        Sampler sampler(hash_combine(opt.seed, 0x5eed5eedULL), first + i);
+        Sampler sampler(opt.sampler, hash_combine(opt.seed, 0x5eed5eedULL), first + i);
         trace_light_path(scene, opt, sampler, blocks[b].vpls, blocks[b].rays, &blocks[b].origins.emplace_back());
         blocks[b].path_end.push_back(uint32_t(blocks[b].vpls.size()));
       }
@@ -212,6 +212,7 @@ RandomWalkOptions walk_for_pass(const GenerateContext& ctx, int rr_depth) {
   o.direct_as_vpls = ctx.direct_as_vpls;
   o.rr_depth = rr_depth;
   o.seed = pass_seed(ctx);
+  o.sampler = ctx.sampler;
   return o;
 }
 

@@ -27,6 +27,7 @@ struct RandomWalkOptions {
   bool direct_as_vpls = false;
   int rr_depth = 1;           // Russian roulette from this light-path vertex on
   uint64_t seed = 0;          // with the pass index, fixes the set: deterministic, thread-count free
+  SamplerKind sampler = SamplerKind::Independent;  // path i is sample i of this sequence
 };
 
 VPLSet generate_random_walk_vpls(const Scene& scene, const RandomWalkOptions& opt, uint64_t& rays_cast);
