@@ -62,6 +62,7 @@ struct RenderKwargs {
   py::object generator = py::none(), kernel = py::none(), evaluator = py::none(), compensation = py::none();
   py::object max_depth = py::none(), memory_limit = py::none();
   int threads = 0;
+  std::string sampler = "sobol";
 };
 
 int checked_int(const py::object& v, const char* name, int lo, int hi) {
@@ -89,6 +90,7 @@ RenderSetupRequest make_request(const RenderKwargs& k) {
       fail("the time limit must be a positive number of seconds, not '{}'", std::string(py::str(k.time_limit)));
   }
   r.seed = k.seed;
+  r.sampler = k.sampler;
   if (!k.method.is_none()) r.method = py::str(k.method);
   if (!k.max_depth.is_none()) r.params.set("max_depth", std::to_string(k.max_depth.cast<int>()), "--max-depth");
   const std::pair<const char*, const py::object*> stages[] = {
@@ -213,6 +215,7 @@ RenderResult render_result(const RenderKwargs& k, bool keep_vpls, const py::obje
         setup->options.on_progress = [&fraction](double f) { fraction = f; };
         out = render_scene(setup->scene, *setup->integrator, setup->options, stats, has_reference ? &reference : nullptr);
         if (out.interrupted) stats.values["interrupted"] = 1;
+        stats.values["mpi_ranks"] = 1;  // the module renders in its own process (no MPI)
         stats.add_seconds("total", total.seconds());
       },
       progress, stop);
@@ -252,7 +255,7 @@ py::array vpls_of_pass(const RenderKwargs& k, int pass) {
         if (!setup->many_light)
           fail("vpls: method '{}' makes no VPLs (give a many-light method or stage)", setup->method);
         uint64_t rays = 0;
-        vpls = setup->many_light->generate(setup->scene, setup->options.seed, pass, rays).vpls;
+        vpls = setup->many_light->generate(setup->scene, setup->options.seed, pass, rays, setup->options.sampler).vpls;
       },
       py::none(), stop);
   return vpl_array(vpls);
@@ -278,15 +281,16 @@ void bind_render(py::module_& m) {
   py::arg("height") = py::none(), py::arg("params") = py::none(), py::arg("defines") = py::none(),                \
   py::arg("generator") = py::none(), py::arg("kernel") = py::none(), py::arg("evaluator") = py::none(),           \
   py::arg("compensation") = py::none(), py::arg("max_depth") = py::none(), py::arg("threads") = 0,                \
-  py::arg("memory_limit") = py::none()
+  py::arg("memory_limit") = py::none(), py::arg("sampler") = "sobol"
 #define ML_RENDER_PARAMS                                                                                          \
   py::object scene, py::object method, py::object spp, py::object time_limit, uint64_t seed, py::object width,    \
       py::object height, py::object params, py::object defines, py::object generator, py::object kernel,          \
-      py::object evaluator, py::object compensation, py::object max_depth, int threads, py::object memory_limit
+      py::object evaluator, py::object compensation, py::object max_depth, int threads, py::object memory_limit,      \
+      std::string sampler
 #define ML_RENDER_KWARGS                                                                                          \
   RenderKwargs {                                                                                                  \
     scene, method, spp, time_limit, seed, width, height, params, defines, generator, kernel, evaluator,           \
-        compensation, max_depth, memory_limit, threads                                                            \
+        compensation, max_depth, memory_limit, threads, sampler                                                   \
   }
 
   m.def(

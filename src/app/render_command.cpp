@@ -44,6 +44,9 @@ void add_render_options(CLI::App& app, RenderArgs& a) {
                    ? std::string("the seed must be a non-negative integer, not '" + s + "'")
                    : std::string();
       });
+  app.add_option("--sampler", a.sampler,
+                 "numbers for pixel samples and light paths: sobol (Owen-scrambled Sobol', the default) or "
+                 "independent (PCG32)");
   app.add_option("-t,--threads", a.threads, "worker threads (0 = all cores)")->check(CLI::Range(0, 4096));
   app.add_option("--width", a.width, "film width in pixels (overrides the scene)")->check(CLI::Range(1, 16384));
   app.add_option("--height", a.height, "film height in pixels (overrides the scene)")->check(CLI::Range(1, 16384));
@@ -109,6 +112,7 @@ uint64_t render_fingerprint(const RenderArgs& a, const std::string& method, int 
   if (!a.scene.empty())
     text += fmt::format("scene_bytes={:016x}\n",
                         fingerprint_of(read_regular_file(a.scene, kMaxSceneTextBytes, "scene file")));
+  text += fmt::format("sampler={}\n", a.sampler);
   text += fmt::format("method={}\nspp={}\nseed={}\nwidth={}\nheight={}\nmax_depth={}\ntime_limit={}\n", method,
                       total_spp, a.seed, a.width, a.height, a.max_depth, a.time_limit);
   for (const auto& d : a.defines) text += "D " + d + "\n";
@@ -126,6 +130,7 @@ int run_render(const RenderArgs& a) {
   RenderStats stats;
   set_thread_count(a.threads);
   install_interrupt_handlers();
+  parse_sampler_kind(a.sampler, "--sampler");  // a bad name fails before any work
   // Every output is checked before any work: a bad path fails now, not after the render.
   std::vector<std::string> outputs = a.outputs;
   if (outputs.empty()) outputs = {"manylight.exr", "manylight.png"};
@@ -170,7 +175,7 @@ int run_render(const RenderArgs& a) {
   const bool stage_given = !a.generator.empty() || !a.kernel.empty() || !a.evaluator.empty() || !a.compensation.empty();
   std::unique_ptr<RenderSetup> setup =
       prepare_render(RenderSetupRequest{a.scene, a.defines, a.width, a.height, a.method, stage_given, std::move(params),
-                                        a.spp, a.seed, a.time_limit},
+                                        a.spp, a.seed, a.time_limit, a.sampler},
                      stats);
   Scene& scene = setup->scene;
   const std::string& method = setup->method;
@@ -258,7 +263,7 @@ int run_info(const std::string& path, const std::vector<std::string>& defines) {
 
 int run_convert(const std::string& path, const std::vector<std::string>& defines, const std::string& output) {
   Timer t;
-  Scene scene = load(path, defines);
+  Scene scene = load_scene_with_defines(path, defines);
   double load_s = t.seconds();
   // As the renderer sees it: build() checks the meshes and drops degenerate triangles, so the
   // written scene is the one that renders.

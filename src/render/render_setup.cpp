@@ -4,6 +4,7 @@
 
 #include "core/error.h"
 #include "core/memory.h"
+#include "core/sampler.h"
 #include "integrators/many_light.h"
 #include "io/loaders.h"
 #include "render/film.h"
@@ -95,6 +96,7 @@ std::unique_ptr<RenderSetup> prepare_render(RenderSetupRequest req, RenderStats&
   setup->options.spp = setup->integrator->total_spp(req.spp > 0 ? req.spp : scene.spp, req.spp > 0);
   setup->options.seed = req.seed;
   setup->options.time_limit = req.time_limit;
+  setup->options.sampler = parse_sampler_kind(req.sampler, "--sampler");
   return setup;
 }
 

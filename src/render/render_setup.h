@@ -38,6 +38,7 @@ struct RenderSetupRequest {
   int spp = -1;  // > 0: samples per pixel (else the scene's sampler)
   uint64_t seed = 0;
   double time_limit = 0;
+  std::string sampler = "sobol";  // independent | sobol (core/sampler.h); the command line's default
 };
 
 struct RenderSetup {
