@@ -147,6 +147,10 @@ TEST(LightTreeSampler, PathTracerConvergesToThePowerSamplersImage) {
 TEST(LightTreeSampler, ModernHallMatchesThePowerSampler) {
   Scene s = load_scene(std::string(MANYLIGHT_SHARED_DIR) + "/scenes/modern-hall/scene.xml");
   s.film.width = s.film.height = 12;
+  // The surface path (the glass's absorbing interior off): the thresholds below were set on its
+  // noise; the light tree in the volumetric path is checked by VolumePath.LightTreeSamplerInMedia.
+  s.media.clear();
+  for (TriangleMesh& m : s.meshes) m.interior = m.exterior = -1, m.medium_transition = false;
   s.build();
   auto render = [&](const char* sampler, int spp, uint64_t seed) {
     ParamSet p;

@@ -180,8 +180,7 @@ TEST(MitsubaXmlWarnings, UnsupportedPluginsAreReplacedAndReported) {
   for (const std::string& w : s.warnings.list()) EXPECT_EQ(w.find("file_format"), std::string::npos) << w;
   EXPECT_EQ(s.film.filter, FilterKind::Gaussian);
   find_warning(s.warnings, {where("<rfilter"), "'mitchell' is not supported"});
-  find_warning(s.warnings, {"participating media are not supported yet: medium 'fog' (homogeneous) in " +
-                            where("<medium") + " ignored"});
+  find_warning(s.warnings, {where("<medium"), "no shape (interior/exterior) and no sensor refers to this medium"});
   ASSERT_EQ(s.meshes.size(), 5u);
   EXPECT_EQ(bsdf_kind(*s.bsdfs[size_t(s.meshes[0].bsdf)]), "Plastic");  // mask: its nested bsdf
   find_warning(s.warnings, {where("<bsdf type=\"mask\""), "'mask' is not supported", "nested"});

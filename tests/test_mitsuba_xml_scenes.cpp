@@ -204,13 +204,22 @@ TEST(MitsubaXmlScenes, ModernHall) {
   EXPECT_EQ(s.meshes.size(), 19u + 5u + 8u);
   EXPECT_EQ(s.triangle_count(), 31247u);
   EXPECT_EQ(s.lights.size(), 13u);
-  std::string w = find_warning(s.warnings, {"participating media are not supported yet: medium 'interior' (homogeneous) in",
-                                            "modern-hall/scene.xml:"});
-  std::ifstream in(kShared + "/scenes/modern-hall/scene.xml");
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  int line = mlxml::line_of(text, "<medium type=\"homogeneous\"");
-  EXPECT_NE(w.find(fmt::format("scene.xml:{} ignored", line)), std::string::npos) << w;
-  EXPECT_EQ(s.warnings.list().size(), 1u);  // nothing else: no unused parameter anywhere
+  // The glass's absorbing interior (albedo 0, sigma_t 0.5 0.2 0.4): a medium transition, not an
+  // index-matched boundary.
+  ASSERT_EQ(s.media.size(), 1u);
+  MediumProperties glass = s.media[0]->at(Vec3(0.f));
+  EXPECT_EQ(glass.sigma_s, RGB(0.f));
+  EXPECT_EQ(glass.sigma_a, RGB(0.5f, 0.2f, 0.4f));
+  int with_medium = 0;
+  for (const TriangleMesh& m : s.meshes)
+    if (m.medium_transition) {
+      ++with_medium;
+      EXPECT_EQ(m.interior, 0);
+      EXPECT_EQ(m.exterior, -1);
+      EXPECT_FALSE(m.index_matched);
+    }
+  EXPECT_EQ(with_medium, 1);
+  for (const std::string& w : s.warnings.list()) ADD_FAILURE() << "unexpected warning: " << w;
   std::map<std::string, int> k = kinds(s);
   EXPECT_EQ(k["Dielectric"], 1);
   EXPECT_EQ(k["TwoSided/RoughPlastic"], 1);

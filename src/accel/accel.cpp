@@ -26,6 +26,7 @@ Accel::Accel(std::span<const AccelMesh> meshes) {
   rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_NONE);
   for (size_t m = 0; m < meshes.size(); ++m) {
     const AccelMesh& mesh = meshes[m];
+    if (mesh.indices.empty()) continue;  // ids stay those of the list (Hit::mesh)
     RTCGeometry geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
     // Embree reads 16-byte-strided float3 vertices (it may load 4 floats): pad each vertex.
     float* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,

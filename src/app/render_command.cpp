@@ -125,7 +125,9 @@ void apply_film_size(Scene& scene, int width, int height) {
 std::string method_for_scene_integrator(const std::string& type, Warnings& w) {
   if (type == "vpl") return "ir";  // Mitsuba's instant radiosity integrator
   if (type == "path" || type == "volpath" || type == "volpath_simple" || type == "direct") {
-    if (type != "path") w.add("scene integrator '{}' rendered with the reference path tracer ('path')", type);
+    // `path` handles media itself (integrators/volume_path.h): volpath needs no note.
+    if (type != "path" && type != "volpath")
+      w.add("scene integrator '{}' rendered with the reference path tracer ('path')", type);
     return "path";
   }
   w.add("scene integrator '{}' is not a method here; using the reference path tracer ('path')", type);
@@ -229,6 +231,9 @@ int run_render(const RenderArgs& a) {
     scene.warnings.add("{}: parameter '{}' is not used by method '{}'", params.origin(name), name, method);
   }
 
+  if (many_light && scene.has_media())  // VPLs in media are not implemented yet (issue 18)
+    scene.warnings.add("method '{}' ignores participating media: {} media render as vacuum and index-matched "
+                       "boundaries as nothing (--method path renders them)", method, scene.media.size());
   for (const auto& w : scene.warnings.list()) std::fprintf(stderr, "manylight: warning: %s\n", w.c_str());
   if (a.verbose) std::fprintf(stderr, "%s%s\n", scene.to_string().c_str(), integrator->to_string().c_str());
 

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "core/error.h"
+#include "integrators/volume_path.h"
 #include "render/direct_lighting.h"
 #include "render/pixel_loop.h"
 
@@ -53,6 +54,9 @@ RGB PathTracer::li(const Scene& scene, const Ray& camera_ray, Sampler& sampler, 
   float eta_scale = 1.f;
   const LightSampler& ls = scene.light_sampler();
   if (tree_sampler_ && tree_scene_ != &scene) fail("path: light_sampler=stochastic-lightcuts needs prepare(scene) first");
+  if (scene.has_media())  // participating media or index-matched boundaries: the volumetric path
+    return volume_path_li(scene, camera_ray, sampler, counts,
+                          {max_depth_, rr_depth_, hide_emitters_, tree_sampler_ ? &tree_ : nullptr});
   Vec3 prev_n(0.f);  // receiver normal of the previous vertex (the tree sampler's pmf needs it)
   // The probability NEE at the previous vertex would have picked light l (MIS, pbrt-v4).
   auto light_pmf = [&](int l) { return tree_sampler_ ? tree_.pmf(prev_p, prev_n, l) : ls.pmf(l); };

@@ -48,7 +48,7 @@ class SceneBuilder {
   explicit SceneBuilder(BuildContext& ctx) : ctx_(ctx), scene_(ctx.scene) {}
 
   void build() {
-    std::vector<const XmlNode*> top_area_emitters;
+    std::vector<const XmlNode*> top_area_emitters, top_media;
     for (const XmlNode& c : ctx_.doc.root.children) {
       if (c.tag == "shape") {
         shape(c);
@@ -68,7 +68,7 @@ class SceneBuilder {
         else integrator(c);
         have_integrator_ = true;
       } else if (c.tag == "medium") {
-        medium_warning(c);
+        top_media.push_back(&c);  // built when a shape or the sensor refers to it
       } else if (c.tag == "alias") {
         // resolved with the ids
       } else {
@@ -79,6 +79,9 @@ class SceneBuilder {
       if (!ctx_.referenced.count(e))
         ctx_.warn(*e, "{}: an area emitter must be attached to a shape (nest it in a <shape> or <ref> it from one); "
                   "ignored", e->describe());
+    for (const XmlNode* m : top_media)
+      if (!ctx_.medium_index.count(m))
+        ctx_.warn(*m, "{}: no shape (interior/exterior) and no sensor refers to this medium; ignored", m->describe());
     if (!have_sensor_) default_camera();
     scene_.camera.width = scene_.film.width;
     scene_.camera.height = scene_.film.height;
@@ -165,9 +168,18 @@ class SceneBuilder {
     sampler(samplers.empty() ? nullptr : samplers[0]);
     for (size_t i = 1; i < films.size(); ++i) ctx_.warn(*films[i], "only the first film is used");
     for (size_t i = 1; i < samplers.size(); ++i) ctx_.warn(*samplers[i], "only the first sampler is used");
-    for (const XmlNode* m : p.nested("medium")) medium_warning(*m);
-    for (const auto& [name, m] : p.named_objects("medium")) medium_warning(*m);
+    sensor_medium(p);
     p.report_unused();
+  }
+
+  // Mitsuba (0.6 and 3) takes the one medium object of an endpoint, named or not.
+  void sensor_medium(Props& p) {
+    std::vector<const XmlNode*> media = p.nested("medium");
+    for (const auto& [name, m] : p.named_objects("medium")) media.push_back(m);
+    for (size_t i = 0; i < media.size(); ++i) {
+      if (i > 0) ctx_.warn(*media[i], "{}: a sensor sits in one medium; {} ignored", p.node().describe(), media[i]->describe());
+      else scene_.camera_medium = build_medium(ctx_, *media[i]);
+    }
   }
 
   void film(const XmlNode* n) {
@@ -264,14 +276,19 @@ class SceneBuilder {
                         ctx_.doc.root.where());
   }
 
-  // ---- media -----------------------------------------------------------------------------------
-  void medium_warning(const XmlNode& m) {
-    const std::string* id = m.attr("id");
-    const std::string* name = m.attr("name");
-    const std::string* type = m.attr("type");
-    scene_.warnings.add("participating media are not supported yet: medium '{}' ({}) in {} ignored",
-                        id ? *id : (name ? *name : std::string("unnamed")), type ? *type : std::string("no type"),
-                        m.where());
+  // ---- media ----------------------------------------------------------------------------------
+  // A shape's interior and exterior media (Mitsuba: interior is behind the normal).
+  void shape_media(Props& p, const XmlNode& n, TriangleMesh& mesh) {
+    for (const XmlNode* m : p.nested("medium"))
+      ctx_.warn(n, "{}: {} (at {}) has no name: a shape's medium must be named interior or exterior; ignored",
+                n.describe(), m->describe(), m->where());
+    for (const auto& [name, m] : p.named_objects("medium")) {
+      if (name == "interior") mesh.interior = build_medium(ctx_, *m);
+      else if (name == "exterior") mesh.exterior = build_medium(ctx_, *m);
+      else ctx_.warn(*m, "{} in {} is named '{}': a shape's medium must be named interior or exterior; ignored",
+                     m->describe(), n.describe(), name);
+    }
+    mesh.medium_transition = mesh.interior >= 0 || mesh.exterior >= 0;
   }
 
   // ---- shapes ------------------------------------------------------------------------------------
@@ -367,15 +384,17 @@ class SceneBuilder {
     std::vector<const XmlNode*> bsdfs = p.nested("bsdf");
     for (size_t i = 1; i < bsdfs.size(); ++i)
       ctx_.warn(*bsdfs[i], "{}: a shape has one bsdf; {} ignored", n.describe(), bsdfs[i]->describe());
-    mesh.bsdf = bsdf_index(bsdfs.empty() ? nullptr : bsdfs[0]);
+    shape_media(p, n, mesh);
+    // Index-matched boundaries: Mitsuba 3's `null` bsdf; in 0.6 a shape with a medium and no bsdf.
+    const bool null_bsdf = !bsdfs.empty() && bsdfs[0]->attr("type") && *bsdfs[0]->attr("type") == "null";
+    mesh.index_matched = null_bsdf || (ctx_.legacy() && bsdfs.empty() && mesh.medium_transition);
+    mesh.bsdf = bsdf_index(bsdfs.empty() || null_bsdf ? nullptr : bsdfs[0]);
 
     std::vector<const XmlNode*> emitters = p.nested("emitter");
     for (size_t i = 0; i < emitters.size(); ++i) {
       if (i > 0) ctx_.warn(*emitters[i], "{}: a shape has one emitter; {} ignored", n.describe(), emitters[i]->describe());
       else area_emitter(*emitters[i], mesh);
     }
-    for (const XmlNode* m : p.nested("medium")) medium_warning(*m);
-    for (const auto& [name, m] : p.named_objects("medium")) medium_warning(*m);
     p.report_unused();
     scene_.meshes.push_back(std::move(mesh));
   }
@@ -454,7 +473,10 @@ class SceneBuilder {
       ctx_.warn(n, "{}: emitter type '{}' is not supported; ignored", n.describe(), type);
       p.ignore_all();
     }
-    for (const XmlNode* m : p.nested("medium")) medium_warning(*m);
+    // An emitter's medium: transmittance to it is found by tracking media along the shadow ray
+    // from the receiver, so it needs no declaration; it is still built (and checked).
+    for (const XmlNode* m : p.nested("medium")) build_medium(ctx_, *m);
+    for (const auto& [name, m] : p.named_objects("medium")) build_medium(ctx_, *m);
     p.report_unused();
     if (light) scene_.lights.push_back(std::move(light));
   }

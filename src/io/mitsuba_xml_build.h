@@ -46,6 +46,7 @@ struct BuildContext {
   std::map<const XmlNode*, TextureRef> textures;  // built once per element
   std::map<const XmlNode*, BSDFRef> bsdfs;
   std::map<const XmlNode*, int> bsdf_index;  // index in scene.bsdfs; nullptr = Mitsuba's default
+  std::map<const XmlNode*, int> medium_index;  // index in scene.media
   std::set<const XmlNode*> referenced;       // objects some <ref> pointed at
   std::set<const XmlNode*> in_progress;      // bsdfs/textures being built: a <ref> cycle guard
   std::map<std::string, std::shared_ptr<const Image>> images;
@@ -131,5 +132,7 @@ bool lookup_conductor(const std::string& name, RGB* eta, RGB* k);
 
 TextureRef build_texture(BuildContext& ctx, const XmlNode& node);  // nullptr: unsupported type (warned)
 BSDFRef build_bsdf(BuildContext& ctx, const XmlNode& node);
+// Builds a <medium> once (mitsuba_xml_media.cpp); returns its index in scene.media.
+int build_medium(BuildContext& ctx, const XmlNode& node);
 
 }  // namespace ml::mitsuba

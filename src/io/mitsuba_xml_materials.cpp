@@ -236,6 +236,9 @@ BSDFRef build_bsdf_uncached(BuildContext& ctx, const XmlNode& node, Props& p) {
     return make_dielectric(int_ior, ext_ior, r, t);
   }
   if (type == "principled") return build_principled(ctx, p);
+  // A shape with a null bsdf is an index-matched boundary (mitsuba_xml.cpp); elsewhere (inside
+  // another bsdf) nothing represents "no surface", and Mitsuba's default stands in.
+  if (type == "null") return default_diffuse();
 
   // Unsupported (mask, bumpmap, normalmap, blendbsdf, coating, ...): the nested bsdf if there is one.
   std::vector<const XmlNode*> inner = p.nested("bsdf");

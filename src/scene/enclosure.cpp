@@ -95,6 +95,7 @@ bool face_is_tiled(const std::vector<TriangleMesh>& meshes, const AABB& box, int
   if (!(r.u0 < r.u1 && r.v0 < r.v1)) return false;  // a flat box has no rectangle to close
   std::array<std::vector<std::array<P2, 3>>, 2> by_orient;  // counter-clockwise, clockwise
   for (const TriangleMesh& m : meshes) {
+    if (m.index_matched) continue;  // a boundary between media stops no light
     for (size_t t = 0; t < m.triangle_count(); ++t) {
       std::array<P2, 3> q;
       bool in_plane = true;

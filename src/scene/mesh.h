@@ -17,6 +17,14 @@ struct TriangleMesh {
   std::vector<uint32_t> indices;  // 3 per triangle
   int bsdf = -1;                // index into Scene::bsdfs
   int light = -1;               // index into Scene::lights when the mesh is an area emitter
+  // Media on either side (indices into Scene::media, -1 = vacuum), Mitsuba's interior/exterior:
+  // interior is behind the winding normal. A mesh with neither is no medium transition: a ray
+  // crossing or leaving it stays in the medium it was in.
+  int interior = -1, exterior = -1;
+  bool medium_transition = false;
+  // No surface, only a boundary between media (0.6: a shape with a medium and no bsdf; 3: a
+  // `null` bsdf): light passes unchanged. `bsdf` still names a valid BSDF that nothing uses.
+  bool index_matched = false;
 
   size_t triangle_count() const { return indices.size() / 3; }
   float triangle_area(size_t tri) const;

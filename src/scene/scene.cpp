@@ -36,10 +36,22 @@ void Scene::build() {
   enclosure_ = SceneEnclosure::find(meshes, bounds_);
   center_ = bounds_.center();
   radius_ = std::max(1e-3f, length(bounds_.extent()) * 0.5f);
-  std::vector<AccelMesh> geometry;
+  for (const TriangleMesh& m : meshes)
+    for (int med : {m.interior, m.exterior})
+      if (med < -1 || med >= int(media.size())) fail("mesh '{}' names medium {} of {}", m.name, med, media.size());
+  if (camera_medium < -1 || camera_medium >= int(media.size())) fail("the camera names medium {} of {}", camera_medium, media.size());
+  std::vector<AccelMesh> geometry, surfaces;
   geometry.reserve(meshes.size());
-  for (const TriangleMesh& m : meshes) geometry.push_back(AccelMesh{m.positions, m.indices});
-  accel_ = std::make_unique<Accel>(geometry);
+  bool any_boundary = false;
+  for (const TriangleMesh& m : meshes) {
+    geometry.push_back(AccelMesh{m.positions, m.indices});
+    // An empty mesh in the surface BVH keeps the mesh ids of the full one.
+    surfaces.push_back(m.index_matched ? AccelMesh{} : geometry.back());
+    any_boundary |= m.index_matched;
+  }
+  accel_ = std::make_unique<Accel>(any_boundary ? surfaces : geometry);
+  full_accel_.reset();
+  if (any_boundary) full_accel_ = std::make_unique<Accel>(geometry);
   infinite_lights_.clear();
   for (size_t i = 0; i < lights.size(); ++i) {
     lights[i]->preprocess(center_, radius_);
@@ -84,6 +96,13 @@ bool Scene::intersect(const Ray& ray, SurfaceInteraction& si) const {
   return true;
 }
 
+bool Scene::intersect_with_boundaries(const Ray& ray, SurfaceInteraction& si) const {
+  Hit hit;
+  if (!accel_with_boundaries().intersect(ray, hit)) return false;
+  si = interaction(ray, hit);
+  return true;
+}
+
 size_t Scene::triangle_count() const {
   size_t n = 0;
   for (const auto& m : meshes) n += m.triangle_count();
@@ -95,6 +114,8 @@ std::string Scene::to_string() const {
                               triangle_count(), bsdfs.size(), lights.size(), camera.to_string());
   for (size_t i = 0; i < bsdfs.size(); ++i) s += fmt::format("  bsdf {}: {}\n", i, bsdfs[i]->to_string());
   for (size_t i = 0; i < lights.size(); ++i) s += fmt::format("  light {}: {}\n", i, lights[i]->to_string());
+  for (size_t i = 0; i < media.size(); ++i) s += fmt::format("  medium {}: {}\n", i, media[i]->to_string());
+  if (camera_medium >= 0) s += fmt::format("  the camera is in medium {}\n", camera_medium);
   s += fmt::format("  bounding box faces closed by geometry: {}\n", enclosure_.to_string());
   return s;
 }

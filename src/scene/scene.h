@@ -14,6 +14,7 @@
 #include "scene/camera.h"
 #include "scene/enclosure.h"
 #include "scene/light.h"
+#include "scene/media/medium.h"
 #include "scene/mesh.h"
 
 namespace ml {
@@ -50,6 +51,8 @@ class Scene {
   std::vector<TriangleMesh> meshes;
   std::vector<BSDFRef> bsdfs;
   std::vector<LightPtr> lights;
+  std::vector<MediumRef> media;  // participating media (§3); meshes and the camera index them
+  int camera_medium = -1;        // the medium the sensor sits in (-1 = vacuum)
   Camera camera;
   FilmDesc film;
   int spp = 16;  // from the <sampler>
@@ -64,6 +67,13 @@ class Scene {
   bool intersect(const Ray& ray, SurfaceInteraction& si) const;
   bool occluded(const Ray& ray) const { return accel_->occluded(ray); }
   const Accel& accel() const { return *accel_; }
+  // Whether anything is a participating medium or an index-matched boundary: such scenes need
+  // the volumetric path (integrators/volume_path.h). The surface queries above skip
+  // index-matched boundaries (a method that ignores media sees through them, as if the
+  // media were vacuum); the *_with_boundaries queries below see every mesh.
+  bool has_media() const { return !media.empty() || full_accel_ != nullptr; }
+  bool intersect_with_boundaries(const Ray& ray, SurfaceInteraction& si) const;
+  const Accel& accel_with_boundaries() const { return full_accel_ ? *full_accel_ : *accel_; }
   const LightSampler& light_sampler() const { return light_sampler_; }
   const std::vector<int>& infinite_lights() const { return infinite_lights_; }
   AABB bounds() const { return bounds_; }
@@ -76,7 +86,8 @@ class Scene {
   std::string to_string() const;
 
  private:
-  std::unique_ptr<Accel> accel_;
+  std::unique_ptr<Accel> accel_;       // every mesh but the index-matched boundaries
+  std::unique_ptr<Accel> full_accel_;  // every mesh; built only when some are index-matched
   LightSampler light_sampler_;
   std::vector<int> infinite_lights_;
   AABB bounds_;
