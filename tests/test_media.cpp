@@ -260,3 +260,55 @@ TEST(Media, HeterogeneousSlabSingleScatteringClosedForm) {
     EXPECT_NEAR(L[c], truth, 0.015f * truth) << "channel " << c;
   }
 }
+
+TEST(Media, PointLightSingleScatteringEquiangularAndDistanceSampling) {
+  // A point light inside a slab z in [0, 2], the camera ray along the z axis past it at distance
+  // 0.3, max_depth 2 (single scattering):
+  //   L = integral over the ray of exp(-sigma_t t) sigma_s p(d, wi) I / r^2 exp(-sigma_t r) dt,
+  // by quadrature. Equiangular sampling (MIS with distance sampling) and distance sampling
+  // alone must both converge to it; equiangular with far less noise.
+  const RGB sigma_a(0.1f, 0.3f, 0.05f), sigma_s(0.6f, 0.4f, 0.9f), I(1.f, 2.f, 0.5f);
+  const float g = 0.4f;
+  const Vec3 light_pos(0.f, 0.3f, 1.f);
+  Scene s = slab_scene(std::make_shared<HomogeneousMedium>(sigma_a, sigma_s, PhaseFunction(g)), 2.f);
+  s.lights.push_back(make_point_light(light_pos, I));
+  s.build();
+  const Ray ray{Vec3(0.f, 0.f, -1.f), Vec3(0.f, 0.f, 1.f), 0.f, kInfinity};
+  PhaseFunction f(g);
+  RGB truth(0.f);
+  const int steps = 200000;
+  for (int i = 0; i < steps; ++i) {
+    float t = 2.f * (float(i) + 0.5f) / float(steps);
+    Vec3 x(0.f, 0.f, t), to = light_pos - x;
+    float r = length(to);
+    RGB sigma_t = sigma_a + sigma_s;
+    truth += exp_neg(sigma_t, t + r) * sigma_s * I * (f.p(ray.d, to / r) / (r * r) * 2.f / float(steps));
+  }
+  double variance[2] = {0, 0};
+  for (bool equiangular : {true, false}) {
+    ParamSet p;
+    p.set("max_depth", "2", "test");
+    p.set("equiangular", equiangular ? "true" : "false", "test");
+    PathTracer pt(p);
+    pt.prepare(s);
+    const int n = equiangular ? 20000 : 400000;
+    double sq = 0;
+    RGB sum(0.f);
+    LocalCounts counts;
+    for (int i = 0; i < n; ++i) {
+      Sampler sampler(5, uint64_t(i));
+      RGB L = pt.li(s, ray, sampler, counts);
+      sum += L;
+      sq += double(L.g) * L.g;
+    }
+    RGB mean = sum / float(n);
+    double var = sq / n - double(mean.g) * mean.g;
+    std::printf("[point light in a slab] %s: mean %.5f %.5f %.5f (truth %.5f %.5f %.5f), per-sample variance %.4g\n",
+                equiangular ? "equiangular + distance sampling" : "distance sampling", mean.r, mean.g, mean.b,
+                truth.r, truth.g, truth.b, var);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(mean[c], truth[c], 0.015f * truth[c]) << "channel " << c;
+    variance[equiangular ? 0 : 1] = var;
+  }
+  // Measured: 0.0216 against 0.084 per sample (3.9x).
+  EXPECT_LT(variance[0], 0.5 * variance[1]);
+}

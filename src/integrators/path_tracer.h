@@ -6,7 +6,8 @@
 // Parameters: max_depth (-1), rr_depth (5), hide_emitters (false),
 //   light_sampler (power): how next-event estimation picks a light: "power" (in proportion to
 //   emitted power, the scene's LightSampler) or "stochastic-lightcuts" (a light tree descended
-//   by importance seen from the receiver, scene/light_tree_sampler.h; for many emitters).
+//   by importance seen from the receiver, scene/light_tree_sampler.h; for many emitters),
+//   equiangular (true): in media, equiangular sampling for point and spot lights (volume_path.h).
 #pragma once
 #include <memory>
 
@@ -25,8 +26,8 @@ class PathTracer final : public Integrator {
                    RenderStats& stats, const ProgressFn& progress) override;
   std::string to_string() const override;
 
-  // Builds what the light sampler needs for `scene` (render_pass does it; tests calling li()
-  // directly with light_sampler=stochastic-lightcuts call it first).
+  // Builds what the light sampler needs for `scene` and notes whether it has point lights for
+  // equiangular sampling (render_pass does it; tests calling li() directly call it first).
   void prepare(const Scene& scene);
   // Radiance along a camera ray; public so tests can probe single paths.
   RGB li(const Scene& scene, const Ray& ray, Sampler& sampler, LocalCounts& counts) const;
@@ -34,6 +35,8 @@ class PathTracer final : public Integrator {
  private:
   int max_depth_, rr_depth_;
   bool hide_emitters_;
+  bool equiangular_;
+  bool point_lights_ = false;  // the scene prepare() saw has point or spot lights
   bool tree_sampler_ = false;
   LightTreeSampler tree_;
   const Scene* tree_scene_ = nullptr;

@@ -17,6 +17,33 @@ struct ScatterVertex {
   int medium = -1;                           // the medium the vertex is in (medium vertices)
 };
 
+// The homogeneous medium segment being traversed, for equiangular sampling's MIS weights.
+struct EquiangularSegment {
+  bool active = false;
+  Vec3 o, d;
+  float tmax = 0;
+  RGB r_prefix{1.f};  // r_u at the start of the segment
+  float t = 0, pdf_ds_hero = 0;  // the distance-sampled vertex: its distance, the hero's density
+};
+
+// Equiangular density of t on [0, tmax) for a light at c (Kulla & Fajardo 2012, Eq. 7), and the
+// sampling: t = delta + D tan(theta), theta uniform between the angles of the segment's ends.
+struct EquiangularFrame {
+  float delta = 0, D = 0, theta_a = 0, theta_b = 0;
+  bool valid() const { return D > 1e-7f && theta_b > theta_a; }
+  float pdf(float t) const { return D / ((theta_b - theta_a) * (D * D + (t - delta) * (t - delta))); }
+};
+EquiangularFrame equiangular_frame(const Vec3& o, const Vec3& d, float tmax, const Vec3& c) {
+  EquiangularFrame f;
+  f.delta = dot(c - o, d);
+  f.D = length(c - (o + d * f.delta));
+  f.theta_a = std::atan2(-f.delta, f.D);
+  f.theta_b = std::isinf(tmax) ? 0.5f * kPi : std::atan2(tmax - f.delta, f.D);
+  return f;
+}
+
+bool is_point_like(const Light& l) { return l.kind() == LightKind::Point || l.kind() == LightKind::Spot; }
+
 class VolumePath {
  public:
   VolumePath(const Scene& scene, Sampler& sampler, LocalCounts& counts, const VolumePathSettings& s)
@@ -34,6 +61,8 @@ class VolumePath {
   // Light sampling at a vertex (pbrt-v4 SampleLd): the light's radiance times f (BSDF x cos or
   // phase function) and the transmittance, weighted against BSDF/phase sampling over channels.
   RGB sample_ld(const ScatterVertex& v, const RGB& beta, const RGB& r_p);
+  // One equiangular sample of single scattering on the segment eq_ (a light chosen by power).
+  RGB equiangular(const Medium& m, int medium);
   // Russian roulette on the MIS-weighted throughput (refraction's eta^2 removed, pbrt-v4).
   bool rr_survives(float eta_scale) {
     float q = std::min((beta_ * eta_scale / r_u_.average()).max_component(), 0.95f);
@@ -49,6 +78,7 @@ class VolumePath {
   LocalCounts& counts_;
   const VolumePathSettings& s_;
   int hero_ = 0;
+  EquiangularSegment eq_;
   RGB L_{0.f}, beta_{1.f}, r_u_{1.f}, r_l_{1.f};
   bool specular_ = true;  // the camera ray, or a delta-lobe bounce: no MIS on emitters
   Vec3 prev_p_, prev_n_;
@@ -87,8 +117,40 @@ RGB VolumePath::sample_ld(const ScatterVertex& v, const RGB& beta, const RGB& r_
   if (tr.T.is_black()) return RGB(0.f);
   RGB r_l = r_p * tr.r_l * (pmf * ls.pdf);
   RGB r_u = r_p * tr.r_u * scatter_pdf;
+  if (!v.si && eq_.active && is_point_like(*scene_.lights[size_t(l)])) {
+    // The equiangular strategy could have made this vertex too (its density in r terms).
+    EquiangularFrame ef = equiangular_frame(eq_.o, eq_.d, eq_.tmax, ls.p);
+    if (ef.valid())
+      r_l += eq_.r_prefix * tr.r_l * (ef.pdf(eq_.t) * scene_.light_sampler().pmf(l) / eq_.pdf_ds_hero);
+  }
   RGB c = beta * f * tr.T * ls.L;
   return ls.delta ? c / r_l.average() : c / (r_l + r_u).average();
+}
+
+RGB VolumePath::equiangular(const Medium& m, int medium) {
+  float u_light = sampler_.next_1d();
+  Vec2 u_pos = sampler_.next_2d();
+  float u_t = sampler_.next_1d();
+  float pmf_eq = 0.f;
+  int l = scene_.light_sampler().sample(u_light, &pmf_eq);
+  if (l < 0 || !(pmf_eq > 0.f) || !is_point_like(*scene_.lights[size_t(l)])) return RGB(0.f);
+  const Light& light = *scene_.lights[size_t(l)];
+  EquiangularFrame ef = equiangular_frame(eq_.o, eq_.d, eq_.tmax, light.sample_li(eq_.o, u_pos).p);
+  if (!ef.valid()) return RGB(0.f);
+  float t = ef.delta + ef.D * std::tan(ef.theta_a + u_t * (ef.theta_b - ef.theta_a));
+  if (!(t >= 0.f && t < eq_.tmax)) return RGB(0.f);
+  const Vec3 x = eq_.o + eq_.d * t;
+  LightSampleLi ls = light.sample_li(x, u_pos);
+  if (!ls.valid()) return RGB(0.f);
+  const MediumProperties mp = m.at(x);
+  const RGB p_ds = exp_neg(mp.sigma_t(), t) * mp.sigma_s;  // distance sampling's density, per channel
+  const float f = m.phase().p(eq_.d, ls.wi);
+  if (p_ds.is_black() || !(f > 0.f)) return RGB(0.f);
+  ShadowTransmittance tr =
+      shadow_transmittance(scene_, Ray{x, ls.wi, 0.f, ls.dist * (1.f - 1e-4f)}, medium, hero_, sampler_, counts_);
+  if (tr.T.is_black()) return RGB(0.f);
+  RGB denom = eq_.r_prefix * tr.r_l * (p_ds * light_pmf(x, Vec3(0.f), l) + RGB(ef.pdf(t) * pmf_eq));
+  return beta_ * p_ds * f * tr.T * ls.L / denom.average();
 }
 
 void VolumePath::add_emission(const RGB& Le, float light_pdf_solid_angle, int light) {
@@ -123,6 +185,16 @@ RGB VolumePath::li(const Ray& camera_ray) {
         beta_ *= exp_neg(probe.sigma_a, tmax);
       } else {
         bool scattered = false, terminated = false;
+        eq_.active = s_.equiangular && m.homogeneous() &&
+                     !(s_.max_depth >= 0 && depth >= s_.max_depth);
+        if (eq_.active) {
+          eq_.o = ray.o;
+          eq_.d = ray.d;
+          eq_.tmax = tmax;
+          eq_.r_prefix = r_u_;
+          L_ += equiangular(m, medium);
+        }
+        const Vec3 segment_origin = ray.o;
         RGB T_end = sample_majorant(m, ray, tmax, hero_, sampler_, [&](const Vec3& p, const MediumProperties& mp,
                                                                       const RGB& sigma_maj, const RGB& T_maj) {
           const int h = hero_;
@@ -138,6 +210,8 @@ RGB VolumePath::li(const Ray& camera_ray) {
               return false;
             }
             float pdf = T_maj[h] * mp.sigma_s[h];
+            eq_.t = dot(p - segment_origin, ray.d);
+            eq_.pdf_ds_hero = pdf;
             beta_ *= T_maj * mp.sigma_s / pdf;
             r_u_ *= T_maj * mp.sigma_s / pdf;
             if (beta_.is_black() || r_u_.is_black()) {
@@ -176,6 +250,7 @@ RGB VolumePath::li(const Ray& camera_ray) {
           r_l_ *= T_maj * sigma_maj / pdf;
           return !beta_.is_black() && !r_u_.is_black();
         });
+        eq_.active = false;
         if (terminated) return L_;
         if (scattered) {
           ++depth;

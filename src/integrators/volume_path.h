@@ -6,7 +6,10 @@
 // and index-matched boundaries (closed form in homogeneous media, ratio tracking otherwise),
 // light sampling and BSDF/phase sampling combined by the balance heuristic. Index-matched
 // boundaries do not count as path vertices (Mitsuba's depth convention otherwise: max_depth
-// counts segments). PathTracer::li dispatches here when Scene::has_media().
+// counts segments). Point and spot lights get one equiangular sample per homogeneous medium
+// segment besides next-event estimation at distance-sampled vertices, combined by the balance
+// heuristic (the same one-sample MIS over channels). PathTracer::li dispatches here when
+// Scene::has_media().
 #pragma once
 #include "core/rng.h"
 #include "render/stats.h"
@@ -19,6 +22,10 @@ struct VolumePathSettings {
   int max_depth = -1, rr_depth = 5;
   bool hide_emitters = false;
   const LightTreeSampler* tree = nullptr;  // null: lights chosen by power (Scene::light_sampler)
+  // Equiangular sampling (Kulla & Fajardo 2012) of single scattering from point and spot lights
+  // on every homogeneous medium segment, MIS-weighted with distance sampling; set only when the
+  // scene has such lights (PathTracer::prepare finds out).
+  bool equiangular = false;
 };
 
 RGB volume_path_li(const Scene& scene, const Ray& camera_ray, Sampler& sampler, LocalCounts& counts,
