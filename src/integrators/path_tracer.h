@@ -8,7 +8,8 @@
 //   throughput t (pbrt-v4), or min(sqrt(t), 0.95) with "sqrt" (Cycles' rule: paths die later),
 //   light_sampler (power): how next-event estimation picks a light: "power" (in proportion to
 //   emitted power, the scene's LightSampler) or "stochastic-lightcuts" (a light tree descended
-//   by importance seen from the receiver, scene/light_tree_sampler.h; for many emitters).
+//   by importance seen from the receiver, scene/light_tree_sampler.h; for many emitters),
+//   equiangular (true): in media, equiangular sampling for point and spot lights (volume_path.h).
 #pragma once
 #include <memory>
 
@@ -27,8 +28,8 @@ class PathTracer final : public Integrator {
                    RenderStats& stats, const ProgressFn& progress) override;
   std::string to_string() const override;
 
-  // Builds what the light sampler needs for `scene` (render_pass does it; tests calling li()
-  // directly with light_sampler=stochastic-lightcuts call it first).
+  // Builds what the light sampler needs for `scene` and notes whether it has point lights for
+  // equiangular sampling (render_pass does it; tests calling li() directly call it first).
   void prepare(const Scene& scene);
   // Radiance along a camera ray; public so tests can probe single paths.
   RGB li(const Scene& scene, const Ray& ray, Sampler& sampler, LocalCounts& counts) const;
@@ -37,6 +38,8 @@ class PathTracer final : public Integrator {
   int max_depth_, rr_depth_;
   bool hide_emitters_;
   bool rr_sqrt_ = false;  // survival sqrt(throughput) (Cycles) rather than throughput (pbrt-v4)
+  bool equiangular_;
+  bool point_lights_ = false;  // the scene prepare() saw has point or spot lights
   bool tree_sampler_ = false;
   LightTreeSampler tree_;
   const Scene* tree_scene_ = nullptr;

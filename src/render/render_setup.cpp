@@ -17,7 +17,9 @@ namespace {
 std::string method_for_scene_integrator(const std::string& type, Warnings& w) {
   if (type == "vpl") return "ir";  // Mitsuba's instant radiosity integrator
   if (type == "path" || type == "volpath" || type == "volpath_simple" || type == "direct") {
-    if (type != "path") w.add("scene integrator '{}' rendered with the reference path tracer ('path')", type);
+    // `path` handles media itself (integrators/volume_path.h): volpath needs no note.
+    if (type != "path" && type != "volpath")
+      w.add("scene integrator '{}' rendered with the reference path tracer ('path')", type);
     return "path";
   }
   w.add("scene integrator '{}' is not a method here; using the reference path tracer ('path')", type);
@@ -87,6 +89,9 @@ std::unique_ptr<RenderSetup> prepare_render(RenderSetupRequest req, RenderStats&
   }
   setup->integrator = create_integrator(method, params);
   setup->many_light = dynamic_cast<ManyLightIntegrator*>(setup->integrator.get());
+  if (setup->many_light && scene.has_media())  // VPLs in media are not implemented yet (issue 18)
+    scene.warnings.add("method '{}' ignores participating media: {} media render as vacuum and index-matched "
+                       "boundaries as nothing (--method path renders them)", method, scene.media.size());
   for (const auto& name : params.unused()) {
     if (params.origin(name).rfind("-", 0) == 0)  // given by the user
       fail("{}: method '{}' has no parameter '{}'", params.origin(name), method, name);
