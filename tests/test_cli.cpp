@@ -673,7 +673,8 @@ TEST(Cli, ThresholdAndMaxCutReachTheCutMethods) {
   fs::path d = temp_dir("cut-options");
   const fs::path js = d / "s.json";
   auto render = [&](const std::string& method_and_options) {
-    return run("render --method " + method_and_options + " --vpls 400 --width 24 --height 24 --spp 2 -q -o " +
+    // --defaults fixed: --spp 2 is two receiver samples of one VPL set, not two passes.
+    return run("render --method " + method_and_options + " --vpls 400 --width 24 --height 24 --spp 2 --defaults fixed -q -o " +
                (d / "o.exr").string() + " --stats-json " + js.string());
   };
   Result r = render("lightcuts --threshold 0");

@@ -74,8 +74,9 @@ double mean_luminance(const Image& img) {
 bool expected_valid(const std::string& kernel, const std::string& evaluator, const std::string& compensation,
                     bool reconstruction) {
   const bool image_scope = evaluator == "mrcs" || evaluator == "lightslice" || evaluator == "importance-caching" ||
-                           evaluator == "mdlc" || reconstruction;
-  if (kernel == "vsl" && evaluator == "mdlc") return false;
+                           evaluator == "mdlc" || evaluator == "interleaved" || reconstruction;
+  // mdlc's pair bounds and interleaved sampling's subsets are for point lights.
+  if (kernel == "vsl" && (evaluator == "mdlc" || evaluator == "interleaved")) return false;
   if (compensation == "none") return true;
   if (kernel == "vsl") return false;  // nothing bounded to restore
   return !image_scope;
@@ -204,6 +205,10 @@ const std::vector<ParamWiring>& wirings() {
       {"max_cut", "3", {{"evaluator", "lightcuts"}}, "avg_cut_size"},
       {"reconstruction", "4", {{"evaluator", "lightcuts"}}, "reconstruction_sample_fraction"},
       {"cut_size", "2", {{"evaluator", "stochastic-lightcuts"}}, "avg_cut_size"},
+      {"interleave", "2", {{"evaluator", "interleaved"}}, "interleave_subsets"},
+      {"interleaved_evaluator", "lightcuts", {{"evaluator", "interleaved"}}, "avg_cut_size"},
+      {"depth_tolerance", "0", {{"evaluator", "interleaved"}}},
+      {"normal_cosine", "1", {{"evaluator", "interleaved"}}},
       {"spp", "2", {{"evaluator", "mdlc"}}, "receivers_per_pixel"},
       {"rows", "4", {{"evaluator", "mrcs"}, {"clusters", "20"}}},
       {"clusters", "3", {{"evaluator", "mrcs"}}},
@@ -213,6 +218,7 @@ const std::vector<ParamWiring>& wirings() {
       {"caches", "2", {{"evaluator", "importance-caching"}}},
       {"samples", "2", {{"evaluator", "importance-caching"}}},
       {"cache_neighbors", "1", {{"evaluator", "importance-caching"}}},
+      {"clamp_growth", "0.5", {{"clamping", "0.3"}, {"passes", "2"}}},
       {"compensation_depth", "1", {{"compensation", "path"}, {"clamping", "0.2"}}},
       {"ss_iterations", "1", {{"compensation", "screen-space"}, {"clamping", "0.5"}}},
       {"local_tile", "2", {{"compensation", "local"}, {"clamping", "0.2"}}},

@@ -16,6 +16,7 @@
 #include "core/memory.h"
 #include "core/image.h"
 #include "core/parallel.h"
+#include "integrators/budget_defaults.h"
 #include "integrators/many_light.h"
 #include "io/loaders.h"
 #include "manylight/stages.h"
@@ -71,6 +72,10 @@ void add_render_options(CLI::App& app, RenderArgs& a) {
                    ? std::string()
                    : std::string("the time limit must be a positive number of seconds, not '" + s + "'");
       });
+  app.add_option("--defaults", a.defaults,
+                 "budget: method parameters nobody gave are chosen for the film and the budget (a bound growing "
+                 "with the passes, VPLs per pass; README); fixed: the stages' own defaults")
+      ->check(CLI::IsMember({"budget", "fixed"}));
   app.add_option("--stats-json", a.stats_json, "write the timings and counts as JSON");
   app.add_option("--vpl-points", a.vpl_points,
                  "write the VPLs of the first pass rendered as a PLY point cloud (where the generator put them)");
@@ -217,6 +222,21 @@ int run_render(const RenderArgs& a) {
     auto [k, v] = split_define(p, "-p");
     params.set(k, v, "-p");
   }
+  // Budget-aware defaults and --method auto (integrators/budget_defaults.h).
+  int requested_spp = a.spp;
+  if (a.defaults == "budget" || method == "auto") {
+    const RenderBudget budget{scene.film.width, scene.film.height, a.time_limit, a.spp};
+    BudgetChoice choice = budget_defaults(scene, method, params, budget, a.seed);
+    if (method == "auto") stats.settings["auto"] = choice.auto_reason;
+    method = choice.method;
+    if (a.defaults == "budget") {
+      for (const auto& [k, v] : choice.params) {
+        params.set(k, v, "--defaults budget");
+        stats.settings[k] = v;
+      }
+      if (choice.spp > 0) requested_spp = choice.spp;
+    }
+  }
   std::unique_ptr<Integrator> integrator = create_integrator(method, params);
   auto* many_light = dynamic_cast<ManyLightIntegrator*>(integrator.get());
   if (!a.vpl_points.empty()) {
@@ -246,7 +266,7 @@ int run_render(const RenderArgs& a) {
     if (a.verbose && !what.empty()) std::fprintf(stderr, "memory estimate: %s (%s)\n", format_bytes(need).c_str(), what.c_str());
   }
   RenderOptions opt;
-  opt.spp = integrator->total_spp(a.spp > 0 ? a.spp : scene.spp, a.spp > 0);
+  opt.spp = integrator->total_spp(requested_spp > 0 ? requested_spp : scene.spp, requested_spp > 0);
   opt.seed = a.seed;
   opt.time_limit = a.time_limit;
   opt.progress = !a.quiet && ::isatty(2);
@@ -334,6 +354,8 @@ int run_methods() {
     std::printf("  %-22s %s\n", e.name, e.description);
     if (!e.stages.empty()) std::printf("  %-22s   = %s\n", "", e.stages.c_str());
   }
+  std::printf("  %-22s %s\n", "auto",
+              "picks path or ir from the scene's measured indirect/direct ratio and glossy share (README)");
   std::printf("\nmany-light parameters (every preset): passes (1), direct (nee|vpl; the preset's), max_depth (-1), "
               "specular_depth (8), singularity (clamp|vsl|compensate|screen-space|local: a shorthand for the "
               "kernel and compensation)\n\n");

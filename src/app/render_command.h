@@ -27,6 +27,7 @@ struct RenderArgs {
   double checkpoint_every = 60;
   std::string memory_limit;  // --memory-limit SIZE; empty: 80% of the machine's memory
   bool quiet = false, verbose = false;
+  std::string defaults = "budget";  // --defaults budget|fixed (integrators/budget_defaults.h)
   float exposure = 0;
 };
 

@@ -11,6 +11,11 @@ void ParamSet::set(const std::string& name, const std::string& value, const std:
   values_[name] = Entry{value, origin};
 }
 
+void ParamSet::mark_read_from(const ParamSet& other) const {
+  for (const std::string& name : other.used_)
+    if (values_.count(name)) used_.insert(name);
+}
+
 std::string ParamSet::origin(const std::string& name) const {
   auto it = values_.find(name);
   return it == values_.end() ? std::string() : it->second.origin;

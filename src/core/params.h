@@ -21,6 +21,8 @@ class ParamSet {
   // Names that were set but never read, each with its origin.
   std::vector<std::string> unused() const;
   std::string origin(const std::string& name) const;
+  // Marks as used every name of this set that `other` (a copy of it with defaults added) read.
+  void mark_read_from(const ParamSet& other) const;
 
  private:
   struct Entry {

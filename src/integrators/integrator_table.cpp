@@ -3,6 +3,8 @@
 // where direct light comes from. Adding a preset is one row here.
 #include <fmt/format.h>
 
+#include <sstream>
+
 #include "integrators/many_light.h"
 #include "integrators/path_tracer.h"
 #include "render/integrator.h"
@@ -11,11 +13,24 @@ namespace ml {
 
 namespace {
 
+// The preset's own parameter defaults added to a copy of `params` (what is given wins).
+std::unique_ptr<Integrator> create_preset(const ParamSet& params, const ManyLightPreset& p) {
+  ParamSet merged = params;
+  std::istringstream in(p.defaults);
+  for (std::string kv; in >> kv;) {
+    const size_t eq = kv.find('=');
+    const std::string name = kv.substr(0, eq);
+    if (!merged.has(name)) merged.set(name, kv.substr(eq + 1), fmt::format("preset '{}'", p.name));
+  }
+  auto integrator = std::make_unique<ManyLightIntegrator>(merged, p);
+  params.mark_read_from(merged);
+  return integrator;
+}
+
 IntegratorInfo preset(const char* description, const ManyLightPreset& p) {
-  return IntegratorInfo{p.name, description,
-                        [p](const ParamSet& params) { return std::make_unique<ManyLightIntegrator>(params, p); },
-                        fmt::format("{} x {} x {} x {}, direct={}", p.generator, p.kernel, p.evaluator, p.compensation,
-                                    p.direct)};
+  return IntegratorInfo{p.name, description, [p](const ParamSet& params) { return create_preset(params, p); },
+                        fmt::format("{} x {} x {} x {}, direct={}{}{}", p.generator, p.kernel, p.evaluator,
+                                    p.compensation, p.direct, *p.defaults ? ", " : "", p.defaults)};
 }
 
 }  // namespace
@@ -26,6 +41,13 @@ const std::vector<IntegratorInfo>& integrator_table() {
              {"ir", "random-walk", "point", "brute-force", "none", "nee"}),
       preset("Lightcuts: direct light as VPLs too, per-receiver cuts of a light tree by error bounds (§6.2)",
              {"lightcuts", "random-walk", "point", "lightcuts", "none", "vpl"}),
+      preset("progressive Lightcuts (Davidovic 2012, §6.2): fresh VPL sets per pass, a G bound that grows with the "
+             "pass count (bias -> 0), anti-aliasing from the passes' camera samples",
+             {"progressive-lightcuts", "random-walk", "point", "lightcuts", "none", "vpl",
+              "vpls=10000 clamping=0.1 clamp_growth=0.6667"}),
+      preset("interleaved sampling (Wald 2002, §7.2): 4x4 pixel tiles shade 16 VPL subsets, a geometry-aware "
+             "filter recombines them",
+             {"interleaved", "random-walk", "point", "interleaved", "none", "nee", "vpls=16000"}),
       preset("Stochastic Lightcuts (Yuksel 2019): bounded cuts, one light sampled per cluster (unbiased)",
              {"stochastic-lightcuts", "random-walk", "point", "stochastic-lightcuts", "none", "vpl"}),
       preset("Matrix Row-Column Sampling (Hasan 2007, §6.3): one global VPL clustering from a reduced matrix",

@@ -231,6 +231,7 @@ void ManyLightIntegrator::render_pass(const Scene& scene, const RenderOptions& o
   generator_->add_stats(stats);
   if (keep_first_pass_ && first_pass_vpls_.empty()) first_pass_vpls_ = set.vpls;
   progress_stage("preparing the kernel and the evaluator (light tree)");
+  kernel_->set_pass(pass);
   kernel_->prepare(scene, set);
   evaluator_->prepare(scene, set, kernel_->bounds());
   compensation_->prepare(scene, *kernel_, direct_as_vpls_);

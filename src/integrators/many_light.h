@@ -37,6 +37,8 @@ struct ManyLightPreset {
   const char* evaluator = "brute-force";
   const char* compensation = "none";
   const char* direct = "nee";
+  // Parameter defaults of the preset that differ from the stages' ("name=value ...").
+  const char* defaults = "";
 };
 
 class ManyLightIntegrator final : public Integrator, private ReceiverShading {

@@ -28,6 +28,10 @@ std::string RenderStats::summary_line() const {
   s += fmt::format(" | {} spp in {} passes | rays: {} camera, {} closest, {} shadow", spp, passes,
                    human_count(double(camera_rays)), human_count(double(closest_rays)), human_count(double(shadow_rays)));
   for (const auto& [k, v] : values) s += fmt::format(" | {} {}", k, human_count(v));
+  if (!settings.empty()) {
+    s += " | defaults:";
+    for (const auto& [k, v] : settings) s += fmt::format(" {}={}", k, v);
+  }
   if (rejected_samples) s += fmt::format(" | {} NaN/Inf/negative samples rejected", uint64_t(rejected_samples));
   return s;
 }
@@ -44,6 +48,7 @@ std::string RenderStats::to_json() const {
   j["samples"] = uint64_t(samples);
   j["rejected_samples"] = uint64_t(rejected_samples);
   j["values"] = values;
+  if (!settings.empty()) j["settings"] = settings;
   return j.dump(2);
 }
 

@@ -18,6 +18,7 @@ struct RenderStats {
   std::atomic<uint64_t> rejected_samples{0};  // NaN, Inf or negative: never written
   std::map<std::string, double> seconds;      // stage name -> wall-clock seconds
   std::map<std::string, double> values;       // method figures ("vpls", "avg_cut_size", ...)
+  std::map<std::string, std::string> settings;  // parameters chosen for the user (budget defaults, auto)
   int passes = 0;
   int spp = 0;
 

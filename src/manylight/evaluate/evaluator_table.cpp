@@ -1,6 +1,7 @@
 // The evaluator rows (stages.h). A new evaluator: its file and one row here.
 #include "manylight/evaluate/brute_force.h"
 #include "manylight/evaluate/importance_caching.h"
+#include "manylight/evaluate/interleaved.h"
 #include "manylight/evaluate/lightcuts.h"
 #include "manylight/evaluate/lightslice.h"
 #include "manylight/evaluate/mrcs.h"
@@ -25,6 +26,9 @@ const std::vector<StageRow<VPLEvaluator>>& evaluator_table() {
        &create_lightslice_evaluator},
       {"importance-caching", "VPLs sampled from nearby cached distributions by MIS, unbiased (Georgiev 2012, §6.6)",
        "", &importance_caching_params, &create_importance_caching_evaluator},
+      {"interleaved", "pixels of an n x n tile shade n^2 VPL subsets, a geometry-aware filter recombines them "
+       "(Keller & Heidrich 2001, Wald 2002, §7.2)", "a point kernel; an inner evaluator that shades one receiver "
+       "at a time", &interleaved_params, &create_interleaved_evaluator},
   };
   return table;
 }

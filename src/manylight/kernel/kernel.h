@@ -2,6 +2,7 @@
 // light VPL j sends through receiver i, before visibility. Kernels are swappable (point VPL
 // with a bounded geometry term here; virtual spherical lights and others in their own files).
 #pragma once
+#include <memory>
 #include <span>
 #include <string>
 
@@ -32,6 +33,8 @@ class VPLKernel {
  public:
   virtual ~VPLKernel() = default;
   virtual KernelEval eval(const Scene& scene, const Receiver& r, const VPL& vpl) const = 0;
+  // The pass whose VPL set prepare() gets next (a progressive bound follows it).
+  virtual void set_pass(int pass) { (void)pass; }
   // Called once per VPL set before shading: a kernel may cache per-VPL data there.
   virtual void prepare(const Scene& scene, const VPLSet& vpls) { (void)scene; (void)vpls; }
   // The entry for VPL j of the set given to prepare() (the fast path evaluators use);
@@ -64,6 +67,9 @@ class VPLKernel {
   // needs a bound to restore).
   virtual bool bounded() const { return false; }
   virtual std::string to_string() const = 0;
+  // A copy with the same parameters and pass, to be prepared with another set (interleaved
+  // sampling prepares one per VPL subset, so each keeps its fast path); null: not copyable.
+  virtual std::unique_ptr<VPLKernel> clone() const { return nullptr; }
   // Bytes of the per-VPL data prepare() keeps (the memory estimate).
   virtual double bytes_per_vpl() const { return 0; }
 };

@@ -1,5 +1,7 @@
 #include "manylight/kernel/point_vpl.h"
 
+#include <cmath>
+
 #include <fmt/format.h>
 
 #include <cstdlib>
@@ -91,10 +93,15 @@ KernelEval PointVPLKernel::finish(KernelEval out) const {
 }
 
 void PointVPLKernel::prepare(const Scene& scene, const VPLSet& vpls) {
+  float base = base_bound_;
   if (clamping_ > 0.f) {
     const float dmin = clamping_ * scene.bounding_radius();  // G <= 1/d^2: a minimum distance
-    g_bound_ = 1.f / (dmin * dmin);
+    base = 1.f / (dmin * dmin);
   }
+  // Progressive bound (Davidovic et al. 2012, §6.2): b_k = b_1 k^growth for pass k (1-based).
+  // The bias of the average over k passes falls as k^-growth/2 and its variance as
+  // k^(growth/2 - 1); growth 2/3 balances them (MSE ~ k^-2/3). 0: a fixed bound.
+  g_bound_ = clamp_growth_ > 0.f && base < kInfinity ? base * std::pow(float(pass_ + 1), clamp_growth_) : base;
   prepared_set_ = &vpls;
   prepared_.resize(vpls.size());
   glossy_.clear();
@@ -244,6 +251,10 @@ size_t PointVPLKernel::eval_batch(const Scene& scene, const Receiver& r, const V
 }
 
 std::string PointVPLKernel::to_string() const {
+  if (clamp_growth_ > 0.f)
+    return fmt::format("point VPL kernel (G bound {} x pass^{}, contribution clamp {})",
+                       clamping_ > 0.f ? fmt::format("1/({} x scene radius)^2", clamping_) : fmt::format("{}", base_bound_),
+                       clamp_growth_, clamp_);
   return fmt::format("point VPL kernel (G bound {}, contribution clamp {})", g_bound_, clamp_);
 }
 
@@ -260,7 +271,9 @@ float parse_positive_or_none(const ParamSet& p, const char* name) {
 std::vector<StageParam> point_kernel_params() {
   return {{"clamp", "none", "bound b of G_b = min(G, b) (§5, Eq. 9); 'none': unbounded"},
           {"clamping", "0", "Mitsuba's relative bound: b = 1 / (clamping x scene radius)^2; 0: unset"},
-          {"clamp_contribution", "none", "cap on the luminance of one VPL's contribution at a receiver"}};
+          {"clamp_contribution", "none", "cap on the luminance of one VPL's contribution at a receiver"},
+          {"clamp_growth", "0", "progressive bound b_k = b k^growth in pass k (Davidovic 2012; 2/3 balances bias and "
+                                "variance); 0: fixed"}};
 }
 
 std::unique_ptr<VPLKernel> create_point_kernel(const ParamSet& p) {
@@ -272,8 +285,15 @@ std::unique_ptr<VPLKernel> create_point_kernel(const ParamSet& p) {
   if (p.has("clamp") && clamping > 0.f)
     fail("{} / {}: give either 'clamp' (absolute bound) or 'clamping' (relative), not both", p.origin("clamp"),
          p.origin("clamping"));
-  if (clamping > 0.f) return std::make_unique<PointVPLKernel>(PointVPLKernel::relative(clamping, contribution));
-  return std::make_unique<PointVPLKernel>(clamp, contribution);
+  const float growth = p.get_float("clamp_growth", 0.f);
+  if (!(growth >= 0.f && growth < 1.f))
+    fail("{}: parameter 'clamp_growth' must be in [0, 1) (the bias must vanish faster than the passes add up), not {}",
+         p.origin("clamp_growth"), growth);
+  std::unique_ptr<PointVPLKernel> k = clamping > 0.f
+                                          ? std::make_unique<PointVPLKernel>(PointVPLKernel::relative(clamping, contribution))
+                                          : std::make_unique<PointVPLKernel>(clamp, contribution);
+  k->set_clamp_growth(growth);
+  return k;
 }
 
 }  // namespace ml

@@ -14,7 +14,8 @@ namespace ml {
 
 class PointVPLKernel final : public VPLKernel {
  public:
-  PointVPLKernel(float g_bound, float contribution_clamp) : g_bound_(g_bound), clamp_(contribution_clamp) {}
+  PointVPLKernel(float g_bound, float contribution_clamp)
+      : g_bound_(g_bound), clamp_(contribution_clamp), base_bound_(g_bound) {}
   // Mitsuba's relative clamping: b = 1 / (clamping x the scene's bounding radius)^2, set by
   // prepare() from the scene (clamping > 0).
   static PointVPLKernel relative(float clamping, float contribution_clamp) {
@@ -23,6 +24,9 @@ class PointVPLKernel final : public VPLKernel {
     return k;
   }
   KernelEval eval(const Scene& scene, const Receiver& r, const VPL& vpl) const override;
+  // The bound grows as (pass + 1)^growth (progressive; 0: fixed), set when prepare() runs.
+  void set_clamp_growth(float growth) { clamp_growth_ = growth; }
+  void set_pass(int pass) override { pass_ = pass; }
   void prepare(const Scene& scene, const VPLSet& vpls) override;
   KernelEval eval_index(const Scene& scene, const Receiver& r, const VPLSet& vpls, size_t j) const override;
   size_t eval_batch(const Scene& scene, const Receiver& r, const VPLSet& vpls, size_t begin, size_t end, PackedRay* rays,
@@ -34,6 +38,13 @@ class PointVPLKernel final : public VPLKernel {
     else VPLKernel::prefetch(vpls, j);
   }
   std::string to_string() const override;
+  std::unique_ptr<VPLKernel> clone() const override {
+    auto k = std::make_unique<PointVPLKernel>(base_bound_, clamp_);  // the parameters, not the prepared data
+    k->clamping_ = clamping_;
+    k->clamp_growth_ = clamp_growth_;
+    k->pass_ = pass_;
+    return k;
+  }
   float g_bound() const { return g_bound_; }
   KernelBounds bounds() const override { return KernelBounds{g_bound_, false, {}}; }
   bool bounded() const override { return clamping_ > 0.f || g_bound_ < kInfinity; }
@@ -68,6 +79,9 @@ class PointVPLKernel final : public VPLKernel {
   KernelEval finish(KernelEval e) const;
   float g_bound_, clamp_;
   float clamping_ = 0.f;  // > 0: g_bound_ follows the scene (relative())
+  float base_bound_;      // the absolute bound of the first pass
+  float clamp_growth_ = 0.f;
+  int pass_ = 0;
   const VPLSet* prepared_set_ = nullptr;
   std::vector<Prepared> prepared_;
   std::vector<Glossy> glossy_;
