@@ -81,6 +81,13 @@ TEST(BudgetDefaults, ABoundThatGrowsWithPassesUnlessTheUserChoseOne) {
   EXPECT_EQ(c.params["clamp_growth"], "0.6667");
   EXPECT_EQ(c.params.count("passes"), 0u);
   EXPECT_EQ(budget_defaults(s, "lightcuts", none, ten, 1).params["vpls"], "10000");
+  // Brute force: VPLs x pixels about 1.6e7 a pass, within [100, 1000].
+  EXPECT_EQ(budget_defaults(s, "ir", none, ten, 1).params["vpls"], "1000");
+  EXPECT_EQ(budget_defaults(s, "ir", none, RenderBudget{256, 256, 10, 0}, 1).params["vpls"], "250");
+  EXPECT_EQ(budget_defaults(s, "interleaved", none, RenderBudget{256, 256, 10, 0}, 1).params["vpls"], "4000");
+  ParamSet two;
+  two.set("interleave", "2", "-p");
+  EXPECT_EQ(budget_defaults(s, "interleaved", two, RenderBudget{256, 256, 10, 0}, 1).params["vpls"], "1000");
   EXPECT_EQ(budget_defaults(s, "lightcuts", none, sixty, 1).params["vpls"], "40000");
   // --spp N: N passes of one sample each.
   c = budget_defaults(s, "stochastic-lightcuts", none, spp, 1);
@@ -98,7 +105,7 @@ TEST(BudgetDefaults, ABoundThatGrowsWithPassesUnlessTheUserChoseOne) {
 TEST(BudgetDefaults, AutoPicksByTheMeasuredIndirectShare) {
   // The rule on numbers, then the measurement on the Cornell box: a lit box whose direct light
   // dominates the image (README "Budget-aware defaults": path).
-  EXPECT_EQ(choose_auto_method(AutoMeasure{3.0, 0.1, 256}), "ir");
+  EXPECT_EQ(choose_auto_method(AutoMeasure{3.0, 0.1, 256}), "interleaved");
   EXPECT_EQ(choose_auto_method(AutoMeasure{3.0, 0.8, 256}), "path");
   EXPECT_EQ(choose_auto_method(AutoMeasure{0.5, 0.0, 256}), "path");
   const Scene s = small_box(32);

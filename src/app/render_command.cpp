@@ -148,6 +148,7 @@ uint64_t render_fingerprint(const RenderArgs& a, const std::string& method, int 
                       total_spp, a.seed, a.width, a.height, a.max_depth, a.time_limit);
   for (const auto& d : a.defines) text += "D " + d + "\n";
   for (const auto& p : a.params) text += "p " + p + "\n";
+  text += "defaults " + a.defaults + "\n";
   for (const std::string* s : {&a.vpls, &a.clamp, &a.passes, &a.singularity, &a.threshold, &a.max_cut, &a.generator,
                                &a.kernel, &a.evaluator, &a.compensation})
     text += "o " + *s + "\n";
@@ -355,7 +356,7 @@ int run_methods() {
     if (!e.stages.empty()) std::printf("  %-22s   = %s\n", "", e.stages.c_str());
   }
   std::printf("  %-22s %s\n", "auto",
-              "picks path or ir from the scene's measured indirect/direct ratio and glossy share (README)");
+              "picks path or interleaved from the scene's measured indirect/direct ratio and glossy share (README)");
   std::printf("\nmany-light parameters (every preset): passes (1), direct (nee|vpl; the preset's), max_depth (-1), "
               "specular_depth (8), singularity (clamp|vsl|compensate|screen-space|local: a shorthand for the "
               "kernel and compensation)\n\n");

@@ -2,6 +2,10 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
 #include "core/rng.h"
 #include "integrators/many_light.h"
 #include "manylight/generate/pilot.h"
@@ -54,17 +58,19 @@ AutoMeasure measure_scene_for_auto(const Scene& scene, uint64_t seed) {
   const float dmin = 0.1f * scene.bounding_radius();
   double indirect = 0;
   for (const VPL& v : set.vpls) indirect += pilot_contribution(scene, receivers, v, rays, 1.f / (dmin * dmin));
-  m.indirect_ratio = direct > 0 ? indirect / direct : (indirect > 0 ? 1e9 : 0.0);
+  m.indirect_ratio = direct > 0 ? indirect / direct : (indirect > 0 ? std::numeric_limits<double>::infinity() : 0.0);
   m.glossy_share = weight > 0 ? glossy / weight : 0.0;
   return m;
 }
 
 std::string choose_auto_method(const AutoMeasure& m) {
   // VPLs are for diffuse interreflection: where the image is mostly indirect light on diffuse
-  // surfaces, instant radiosity's noise-free indirect light wins at equal time; where direct
+  // surfaces, the VPL methods' smooth indirect light wins at equal time; where direct
   // light dominates or much of the image is glossy (VPLs there are bias or spikes), path.
   if (m.glossy_share > 0.5) return "path";
-  if (m.indirect_ratio > 1.5) return "ir";
+  // Of the VPL methods, interleaved sampling won at 10 s on the all-diffuse Ajar (relMSE
+  // 2.3e-2 against ir's 1.2e-1 and Cycles' 1.7, bench/RESULTS.md).
+  if (m.indirect_ratio > 1.5) return "interleaved";
   return "path";
 }
 
@@ -87,6 +93,17 @@ BudgetChoice budget_defaults(const Scene& scene, const std::string& method, cons
     add("clamp_growth", "0.6667");
   }
   const bool long_budget = b.seconds >= 60;
+  // Brute force costs VPLs x pixels a pass: about 1.6e7 shadow rays (1-2 s on 2 cores) keeps
+  // passes, and with them anti-aliasing samples, coming (Cornell box 256^2 at 10 s on a loaded
+  // machine: 1000 VPLs, 1 pass, relMSE 5.0e-2; 250 VPLs, 5 passes, 9.6e-3).
+  const double pixels = std::max(1.0, double(b.width) * double(b.height));
+  const int brute_vpls = std::clamp(int(std::lround(1.6e7 / pixels / 50.0)) * 50, 100, 1000);
+  if (c.method == "ir" && !given.has("evaluator")) add("vpls", fmt::format("{}", brute_vpls));
+  // Interleaved sampling over brute force: n^2 x as many, each pixel shading 1/n^2 of them.
+  if (c.method == "interleaved" && given.get_string("interleaved_evaluator", "brute-force") == "brute-force") {
+    const int n = std::clamp(given.get_int("interleave", 4), 1, 16);
+    add("vpls", fmt::format("{}", n * n * brute_vpls));
+  }
   if (c.method == "lightcuts" || c.method == "progressive-lightcuts") add("vpls", long_budget ? "40000" : "10000");
   if (c.method == "stochastic-lightcuts") add("vpls", "10000");
   // --spp N without a time limit: N passes of one sample (not one VPL set for all N), except

@@ -8,8 +8,9 @@
 //     `clamp none` let rare VPLs next to surfaces spike (the Veach Ajar at 60 s);
 //   - with --spp N (no --time-limit): N passes of one sample each (fresh VPLs and a new
 //     anti-aliasing sample per pass, the bound growing with them) instead of one VPL set;
-//   - VPLs per pass: brute-force methods keep 1000 (cost is VPLs x pixels; passes give the
-//     anti-aliasing); the light-tree methods take more, since their cost per receiver grows
+//   - VPLs per pass: `ir` 1.6e7 / pixels (rounded to 50, within [100, 1000]: a pass of brute
+//     force costs VPLs x pixels, and passes give the anti-aliasing), `interleaved` over brute
+//     force n^2 x that (each pixel sees 1/n^2; n = `interleave`, 4); the light-tree methods take more, since their cost per receiver grows
 //     with the log of the VPL count: lightcuts / progressive-lightcuts 10^4, and 4 x 10^4 at
 //     a budget of 60 s or more; stochastic-lightcuts 10^4 (its cut_size, 32, bounds the work).
 // Whatever the user gives (-p, --vpls, --clamp, --singularity, --kernel, ...) wins.
@@ -47,7 +48,7 @@ struct AutoMeasure {
   int receivers = 0;
 };
 AutoMeasure measure_scene_for_auto(const Scene& scene, uint64_t seed);
-// "path" or "ir" by the rule of README "Budget-aware defaults".
+// "path" or "interleaved" by the rule of README "Budget-aware defaults".
 std::string choose_auto_method(const AutoMeasure& m);
 
 }  // namespace ml

@@ -129,8 +129,9 @@ void InterleavedEvaluator::shade_image(const Scene& scene, const ImageGrid& grid
 }
 
 double InterleavedEvaluator::bytes_per_vpl() const {
-  // The subsets copy the set once; the inner evaluators hold 1/n^2 of it each.
-  return (opt_.filter.n > 1 ? double(sizeof(VPL)) : 0.0) + inner_[0]->bytes_per_vpl();
+  // The subsets copy the set once (and their kernels' per-VPL data, ~64 B); the inner
+  // evaluators hold 1/n^2 of it each.
+  return (opt_.filter.n > 1 ? double(sizeof(VPL)) + 64.0 : 0.0) + inner_[0]->bytes_per_vpl();
 }
 
 std::string InterleavedEvaluator::to_string() const {
