@@ -579,6 +579,24 @@ TEST(Cli, EveryManyLightMethodRendersEveryScene) {
     }
 }
 
+TEST(Cli, InterleavedProgressiveAndAutoRenderEveryScene) {
+  // Issue 16's methods on every shared scene, with the budget-aware defaults (a time limit, so
+  // that they apply as a user gets them) and the summary naming what was chosen.
+  const std::vector<std::string> scenes = every_shared_scene();
+  for (const std::string& scene : scenes)
+    for (const char* m : {"interleaved --vpls 320", "progressive-lightcuts --vpls 200 --passes 2", "auto"}) {
+      fs::path d = temp_dir("issue16");
+      Result r = run("render " + scene + " --method " + m + " --width 16 --height 12 --spp 2 -o " +
+                     (d / "o.exr").string());
+      EXPECT_EQ(r.code, 0) << scene << " " << m << "\n" << r.output;
+      if (r.code != 0) continue;
+      EXPECT_TRUE(ml::read_image((d / "o.exr").string()).mean().is_finite()) << scene << " " << m;
+      if (std::string(m) == "auto") {
+        EXPECT_NE(r.output.find("defaults: auto=indirect/direct"), std::string::npos) << r.output;
+      }
+    }
+}
+
 TEST(Cli, EveryGeneratorRendersEveryScene) {
   // The §4.2 generators on every Mitsuba scene and OBJ of ../shared/scenes, through Lightcuts
   // (the stage test renders every generator with every evaluator on the Cornell box).
