@@ -63,6 +63,7 @@ struct RenderKwargs {
   py::object max_depth = py::none(), memory_limit = py::none();
   int threads = 0;
   std::string sampler = "sobol";
+  std::string defaults = "budget";
 };
 
 int checked_int(const py::object& v, const char* name, int lo, int hi) {
@@ -91,6 +92,7 @@ RenderSetupRequest make_request(const RenderKwargs& k) {
   }
   r.seed = k.seed;
   r.sampler = k.sampler;
+  r.defaults = k.defaults;
   if (!k.method.is_none()) r.method = py::str(k.method);
   if (!k.max_depth.is_none()) r.params.set("max_depth", std::to_string(k.max_depth.cast<int>()), "--max-depth");
   const std::pair<const char*, const py::object*> stages[] = {
@@ -281,16 +283,16 @@ void bind_render(py::module_& m) {
   py::arg("height") = py::none(), py::arg("params") = py::none(), py::arg("defines") = py::none(),                \
   py::arg("generator") = py::none(), py::arg("kernel") = py::none(), py::arg("evaluator") = py::none(),           \
   py::arg("compensation") = py::none(), py::arg("max_depth") = py::none(), py::arg("threads") = 0,                \
-  py::arg("memory_limit") = py::none(), py::arg("sampler") = "sobol"
+  py::arg("memory_limit") = py::none(), py::arg("sampler") = "sobol", py::arg("defaults") = "budget"
 #define ML_RENDER_PARAMS                                                                                          \
   py::object scene, py::object method, py::object spp, py::object time_limit, uint64_t seed, py::object width,    \
       py::object height, py::object params, py::object defines, py::object generator, py::object kernel,          \
       py::object evaluator, py::object compensation, py::object max_depth, int threads, py::object memory_limit,      \
-      std::string sampler
+      std::string sampler, std::string defaults
 #define ML_RENDER_KWARGS                                                                                          \
   RenderKwargs {                                                                                                  \
     scene, method, spp, time_limit, seed, width, height, params, defines, generator, kernel, evaluator,           \
-        compensation, max_depth, memory_limit, threads, sampler                                                   \
+        compensation, max_depth, memory_limit, threads, sampler, defaults                                         \
   }
 
   m.def(
@@ -312,7 +314,7 @@ void bind_render(py::module_& m) {
       "Renders like `manylight render` (scene None: the built-in Cornell box) and returns the image,\n"
       "a float32 array (height, width, 3). Options as on the command line: method, spp, time_limit,\n"
       "seed, width, height, params (= -p), defines (= -D), generator/kernel/evaluator/compensation,\n"
-      "max_depth, threads, memory_limit. Ctrl-C raises KeyboardInterrupt after the current pass.");
+      "max_depth, threads, memory_limit, sampler (sobol), defaults (budget). Ctrl-C raises KeyboardInterrupt after the current pass.");
   m.def(
       "vpls",
       [](ML_RENDER_PARAMS, int pass_index) { return vpls_of_pass(ML_RENDER_KWARGS, pass_index); },

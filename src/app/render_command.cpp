@@ -78,6 +78,10 @@ void add_render_options(CLI::App& app, RenderArgs& a) {
                    ? std::string()
                    : std::string("the time limit must be a positive number of seconds, not '" + s + "'");
       });
+  app.add_option("--defaults", a.defaults,
+                 "budget: method parameters nobody gave are chosen for the film and the budget (a bound growing "
+                 "with the passes, VPLs per pass; README); fixed: the stages' own defaults")
+      ->check(CLI::IsMember({"budget", "fixed"}));
   app.add_option("--stats-json", a.stats_json, "write the timings and counts as JSON");
   app.add_option("--vpl-points", a.vpl_points,
                  "write the VPLs of the first pass rendered as a PLY point cloud (where the generator put them)");
@@ -117,6 +121,7 @@ uint64_t render_fingerprint(const RenderArgs& a, const std::string& method, int 
                       total_spp, a.seed, a.width, a.height, a.max_depth, a.time_limit);
   for (const auto& d : a.defines) text += "D " + d + "\n";
   for (const auto& p : a.params) text += "p " + p + "\n";
+  text += "defaults " + a.defaults + "\n";
   for (const std::string* s : {&a.vpls, &a.clamp, &a.passes, &a.singularity, &a.threshold, &a.max_cut, &a.generator,
                                &a.kernel, &a.evaluator, &a.compensation})
     text += "o " + *s + "\n";
@@ -175,7 +180,7 @@ int run_render(const RenderArgs& a) {
   const bool stage_given = !a.generator.empty() || !a.kernel.empty() || !a.evaluator.empty() || !a.compensation.empty();
   std::unique_ptr<RenderSetup> setup =
       prepare_render(RenderSetupRequest{a.scene, a.defines, a.width, a.height, a.method, stage_given, std::move(params),
-                                        a.spp, a.seed, a.time_limit, a.sampler},
+                                        a.spp, a.seed, a.time_limit, a.defaults, a.sampler},
                      stats);
   Scene& scene = setup->scene;
   const std::string& method = setup->method;
@@ -298,6 +303,8 @@ int run_methods() {
     std::printf("  %-22s %s\n", e.name, e.description);
     if (!e.stages.empty()) std::printf("  %-22s   = %s\n", "", e.stages.c_str());
   }
+  std::printf("  %-22s %s\n", "auto",
+              "picks path or interleaved from the scene's measured indirect/direct ratio and glossy share (README)");
   std::printf("\nmany-light parameters (every preset): passes (1), direct (nee|vpl; the preset's), max_depth (-1), "
               "specular_depth (8), singularity (clamp|vsl|compensate|screen-space|local: a shorthand for the "
               "kernel and compensation)\n\n");

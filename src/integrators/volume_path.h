@@ -11,7 +11,7 @@
 // heuristic (the same one-sample MIS over channels). PathTracer::li dispatches here when
 // Scene::has_media().
 #pragma once
-#include "core/rng.h"
+#include "core/sampler.h"
 #include "render/stats.h"
 #include "scene/light_tree_sampler.h"
 #include "scene/scene.h"

@@ -1,10 +1,13 @@
 #include "render/render_setup.h"
 
+#include <algorithm>
+
 #include <fmt/format.h>
 
 #include "core/error.h"
 #include "core/memory.h"
 #include "core/sampler.h"
+#include "integrators/budget_defaults.h"
 #include "integrators/many_light.h"
 #include "io/loaders.h"
 #include "render/film.h"
@@ -87,6 +90,23 @@ std::unique_ptr<RenderSetup> prepare_render(RenderSetupRequest req, RenderStats&
     for (const auto& [k, v] : scene.integrator.params)
       if (!params.has(k)) params.set(k, v, origin);
   }
+  // Budget-aware defaults and --method auto (integrators/budget_defaults.h).
+  if (req.defaults != "budget" && req.defaults != "fixed")
+    fail("--defaults: '{}' is not 'budget' or 'fixed'", req.defaults);
+  int requested_spp = req.spp;
+  if (req.defaults == "budget" || method == "auto") {
+    const RenderBudget budget{scene.film.width, scene.film.height, req.time_limit, std::max(req.spp, 0)};
+    BudgetChoice choice = budget_defaults(scene, method, params, budget, req.seed);
+    if (method == "auto") stats.settings["auto"] = choice.auto_reason;
+    method = choice.method;
+    if (req.defaults == "budget") {
+      for (const auto& [k, v] : choice.params) {
+        params.set(k, v, "--defaults budget");
+        stats.settings[k] = v;
+      }
+      if (choice.spp > 0) requested_spp = choice.spp;
+    }
+  }
   setup->integrator = create_integrator(method, params);
   setup->many_light = dynamic_cast<ManyLightIntegrator*>(setup->integrator.get());
   if (setup->many_light && scene.has_media())  // VPLs in media are not implemented yet (issue 18)
@@ -98,7 +118,7 @@ std::unique_ptr<RenderSetup> prepare_render(RenderSetupRequest req, RenderStats&
     scene.warnings.add("{}: parameter '{}' is not used by method '{}'", params.origin(name), name, method);
   }
 
-  setup->options.spp = setup->integrator->total_spp(req.spp > 0 ? req.spp : scene.spp, req.spp > 0);
+  setup->options.spp = setup->integrator->total_spp(requested_spp > 0 ? requested_spp : scene.spp, requested_spp > 0);
   setup->options.seed = req.seed;
   setup->options.time_limit = req.time_limit;
   setup->options.sampler = parse_sampler_kind(req.sampler, "--sampler");

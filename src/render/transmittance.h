@@ -15,7 +15,7 @@
 
 #include "core/color.h"
 #include "core/ray.h"
-#include "core/rng.h"
+#include "core/sampler.h"
 #include "render/stats.h"
 #include "scene/media/medium.h"
 
