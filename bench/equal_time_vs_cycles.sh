@@ -40,9 +40,9 @@ while [ $# -ge 4 ]; do
     tail -5 "$tmp/cycles.log" >&2
   fi
   cy_s=$(grep -o 'CYCLES_TIME.*seconds=[0-9.]*' "$tmp/cycles.log" | tail -1 | sed 's/.*seconds=//' || true)
-  args=(--config "path:::--method path --time-limit $t --threads $threads"
-        --config "auto:::--method auto --time-limit $t --threads $threads")
-  for m in $methods; do args+=(--config "$m:::--method $m --time-limit $t --threads $threads"); done
+  common="--time-limit $t --threads $threads --width $w --height $h"  # the reference's film, whatever the scene says
+  args=(--config "path:::--method path $common" --config "auto:::--method auto $common")
+  for m in $methods; do args+=(--config "$m:::--method $m $common"); done
   /usr/bin/python3 bench/bench_table.py "$scene" "$ref" "${args[@]}" --stat passes --stat spp --output "$tmp/table.md" \
     > /dev/null || true
   # The table with Cycles' row first and each row's ratio to Cycles.
