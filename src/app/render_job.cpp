@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "core/error.h"
+#include "core/params.h"
 #include "render/comm.h"
 #include "render/distributed_render.h"
 #include "render/pass_plan.h"
@@ -12,14 +13,8 @@ namespace ml {
 namespace {
 
 int parse_count(const std::string& s, const char* flag, const std::string& whole) {
-  size_t used = 0;
-  int v = -1;
-  try {
-    v = std::stoi(s, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (s.empty() || used != s.size() || v < 0) fail("{} '{}': '{}' is not a non-negative integer", flag, whole, s);
+  const int v = parse_non_negative_int(s);
+  if (v < 0) fail("{} '{}': '{}' is not a non-negative integer", flag, whole, s);
   return v;
 }
 

@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <stdexcept>
 
 #include "core/error.h"
 
@@ -19,6 +20,17 @@ void ParamSet::mark_read_from(const ParamSet& other) const {
 std::string ParamSet::origin(const std::string& name) const {
   auto it = values_.find(name);
   return it == values_.end() ? std::string() : it->second.origin;
+}
+
+int parse_non_negative_int(const std::string& s) {
+  size_t used = 0;
+  int v = -1;
+  try {
+    v = std::stoi(s, &used);
+  } catch (const std::exception&) {
+    return -1;
+  }
+  return used == s.size() && v >= 0 ? v : -1;
 }
 
 int ParamSet::get_int(const std::string& name, int def) const {

@@ -9,6 +9,9 @@
 
 namespace ml {
 
+// The whole of `s` as an integer >= 0 (std::stoi's syntax), or -1 when it is not one.
+int parse_non_negative_int(const std::string& s);
+
 class ParamSet {
  public:
   // `origin` names where a value came from ("command line", "scene.xml integrator").

@@ -14,6 +14,7 @@
 #include <list>
 
 #include "core/error.h"
+#include "core/params.h"
 #include "io/exr_access.h"
 
 namespace ml {
@@ -56,14 +57,8 @@ double double_of(uint32_t hi, uint32_t lo) {
 double& component(Film::Pixel& p, int c) { return c == 0 ? p.r : (c == 1 ? p.g : p.b); }
 
 int parse_int(const std::string& path, const char* what, const std::string& s) {
-  size_t used = 0;
-  int v = -1;
-  try {
-    v = std::stoi(s, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != s.size() || v < 0) fail("part '{}': attribute {} is '{}', not a count", path, what, s);
+  const int v = parse_non_negative_int(s);
+  if (v < 0) fail("part '{}': attribute {} is '{}', not a count", path, what, s);
   return v;
 }
 

@@ -109,7 +109,8 @@ std::unique_ptr<RenderSetup> prepare_render(RenderSetupRequest req, RenderStats&
   }
   setup->integrator = create_integrator(method, params);
   setup->many_light = dynamic_cast<ManyLightIntegrator*>(setup->integrator.get());
-  if (setup->many_light && scene.has_media())  // VPLs in media are not implemented yet (issue 18)
+  // Medium VPLs are not built yet (issue 18 stays open): say so instead of rendering media as vacuum silently.
+  if (setup->many_light && scene.has_media())
     scene.warnings.add("method '{}' ignores participating media: {} media render as vacuum and index-matched "
                        "boundaries as nothing (--method path renders them)", method, scene.media.size());
   for (const auto& name : params.unused()) {

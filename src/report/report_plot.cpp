@@ -12,7 +12,9 @@ namespace {
 const char* const kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
                                 "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
 
-std::string escape(const std::string& s) {
+}  // namespace
+
+std::string html_escape(const std::string& s) {
   std::string out;
   for (char c : s) {
     if (c == '<') out += "&lt;";
@@ -23,8 +25,6 @@ std::string escape(const std::string& s) {
   }
   return out;
 }
-
-}  // namespace
 
 std::string error_time_svg(const std::vector<PlotSeries>& input) {
   std::vector<PlotSeries> series;
@@ -76,11 +76,11 @@ std::string error_time_svg(const std::vector<PlotSeries>& input) {
     svg += fmt::format("<path d=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"2\"/>\n", path, colour);
     for (const auto& p : series[i].points)
       svg += fmt::format("<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"4\" fill=\"{}\"><title>{}: {:.3f} s, relMSE {:.6e}</title></circle>\n",
-                         X(p.seconds), Y(p.rel_mse), colour, escape(series[i].name), p.seconds, p.rel_mse);
+                         X(p.seconds), Y(p.rel_mse), colour, html_escape(series[i].name), p.seconds, p.rel_mse);
     const double ly = top + 10 + 18 * double(i);
     svg += fmt::format("<line x1=\"{0}\" y1=\"{1}\" x2=\"{2}\" y2=\"{1}\" stroke=\"{3}\" stroke-width=\"3\"/>"
                        "<text x=\"{4}\" y=\"{5}\">{6}</text>\n",
-                       left + width + 12, ly, left + width + 36, colour, left + width + 42, ly + 4, escape(series[i].name));
+                       left + width + 12, ly, left + width + 36, colour, left + width + 42, ly + 4, html_escape(series[i].name));
   }
   return svg + "</svg>\n";
 }

@@ -17,4 +17,7 @@ struct PlotSeries {
 // with positive errors: nothing to plot).
 std::string error_time_svg(const std::vector<PlotSeries>& series);
 
+// Text for HTML content and attribute values: < > & " escaped.
+std::string html_escape(const std::string& s);
+
 }  // namespace ml
